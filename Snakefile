@@ -1,0 +1,13 @@
+# gearwalk: the gear-walk suppression study, end to end. See README.md.
+configfile: "config/config.yaml"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/validation.smk"
+
+
+rule all:
+    default_target: True
+    input:
+        rules.validation.output,
+        rules.calibrate.output,

@@ -1,0 +1,34 @@
+"""Numba's on-disk cache, keyed by the package's own source.
+
+Numba invalidates a cached function only when *its own* file changes, not when
+a function it calls from another module does. The package therefore points
+numba at a cache folder named after a hash of all of its ``.py`` files (set
+before any kernel is compiled), so an edit anywhere recompiles everything once
+and stale machine code is never loaded. ``GEARWALK_CACHE_DIR`` overrides the
+parent folder (default ``~/.cache/gearwalk``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+
+
+def configure() -> Path:
+    """Point numba's cache at the folder for this source tree and return it."""
+    import numba
+
+    here = Path(__file__).parent
+    h = hashlib.sha1()
+    for f in sorted(here.glob("*.py")):
+        h.update(f.name.encode())
+        h.update(f.read_bytes())
+    h.update(numba.__version__.encode())
+    root = Path(os.environ.get("GEARWALK_CACHE_DIR", Path.home() / ".cache" / "gearwalk"))
+    path = root / f"numba-{h.hexdigest()[:16]}"
+    numba.config.CACHE_DIR = str(path)
+    return path
+
+
+CACHE_DIR = configure()

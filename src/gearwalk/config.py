@@ -1,0 +1,91 @@
+"""Checks of the study configuration, with messages that name the key and value.
+
+The JSON schema (``workflow/schemas/config.schema.yaml``) checks types; these
+checks add what a schema cannot say briefly: parameter names, physical limits,
+inverted ranges. :func:`check_config` raises :class:`ConfigError` at workflow
+start, before any job runs.
+"""
+
+from __future__ import annotations
+
+from .criteria import settings_vector
+from .parameters import PARAMETERS, ParameterError, _check_value, resolve
+
+
+class ConfigError(ValueError):
+    """A configuration value that the study cannot run with."""
+
+
+def check_ranges(where: str, ranges: dict, model: dict | None = None) -> None:
+    """Check ``{parameter: [low, high]}``: known names, low < high, physical ends.
+
+    Parameters
+    ----------
+    where : str
+        Config path of the mapping, for the message (e.g. ``doe.ranges``).
+    ranges : dict
+        The ranges to check.
+    model : dict, optional
+        Baseline overrides; every corner value must also give a valid model.
+    """
+    for name, rng in ranges.items():
+        key = f"{where}.{name}"
+        if name not in PARAMETERS or PARAMETERS[name].kind == "choice":
+            numeric = [k for k, s in PARAMETERS.items() if s.kind != "choice"]
+            raise ConfigError(f"{key}: unknown parameter {name!r}; allowed: {', '.join(numeric)}")
+        if not isinstance(rng, (list, tuple)) or len(rng) != 2:
+            raise ConfigError(f"{key}: value {rng!r} must be a [low, high] pair")
+        lo, hi = rng
+        for v in (lo, hi):
+            try:
+                _check_value(name, v, PARAMETERS[name])
+            except ParameterError as exc:
+                raise ConfigError(f"{key}: {exc}") from None
+        if not lo < hi:
+            raise ConfigError(f"{key}: range {list(rng)!r} is inverted or empty; "
+                              f"need low < high")
+        for v in (lo, hi):
+            try:
+                resolve({**(model or {}), name: v})
+            except ParameterError as exc:
+                raise ConfigError(f"{key}: end {v!r} gives an invalid model: {exc}") from None
+
+
+def check_config(config: dict) -> None:
+    """Check a whole study configuration; raise :class:`ConfigError` on the first fault."""
+    model = config.get("model", {})
+    try:
+        resolve(model)
+    except ParameterError as exc:
+        raise ConfigError(f"model: {exc}") from None
+    try:
+        settings_vector(config.get("criteria"))
+    except ValueError as exc:
+        raise ConfigError(f"criteria: {exc}") from None
+    if "calibration" in config:
+        check_ranges("calibration.bounds", config["calibration"]["bounds"], model)
+    doe = config.get("doe")
+    if doe:
+        check_ranges("doe.ranges", doe["ranges"], model)
+        if doe["chunks"] > doe["n_samples"]:
+            raise ConfigError(f"doe.chunks: value {doe['chunks']} exceeds doe.n_samples="
+                              f"{doe['n_samples']}")
+    opt = config.get("optimisation")
+    if opt:
+        for case, spec in opt["cases"].items():
+            check_ranges(f"optimisation.cases.{case}.variables", spec["variables"], model)
+    nsga = config.get("nsga2")
+    if nsga:
+        check_ranges("nsga2.variables", nsga["variables"], model)
+    rob = config.get("robustness")
+    if rob:
+        for rw in rob["runways"]:
+            try:
+                resolve({**model, "runway": rw})
+            except ParameterError as exc:
+                raise ConfigError(f"robustness.runways: {exc}") from None
+        for v in rob["sink_speeds"]:
+            try:
+                resolve({**model, "sink_speed": v})
+            except ParameterError as exc:
+                raise ConfigError(f"robustness.sink_speeds: {exc}") from None

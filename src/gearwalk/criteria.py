@@ -1,0 +1,286 @@
+"""Performance criteria of Section 3, from time series and the STFT.
+
+Definitions (all over the braking phase ``t >= t_brake`` unless stated):
+
+``x_f`` [m]
+    Fuselage position when the run stops (``x_f' < v_stop``).
+``sigma_max`` [-]
+    Peak slip in ``[t_brake, t_brake + sigma_window]`` (2 s): the overshoot
+    after brake onset that Table 2 reports.
+``lambda_max`` [rad]
+    Peak gear-walk angle during braking; ``t_lambda_max`` is its time.
+``M_b_max`` [N*m]
+    Peak brake torque.
+STFT amplitudes
+    The signal from brake onset, sampled at the controller rate (1 kHz), is cut
+    into frames of ``window`` = 512 samples with ``overlap`` = 256 (MATLAB's
+    ``spectrogram`` defaults the paper used: nfft = 512, symmetric Hamming
+    window, incomplete trailing frames dropped). Each frame's mean is removed
+    (the offset near 0 Hz, which the paper's Fig. 6 leaves out), the frame is
+    windowed, and the single-sided amplitude is ``2 |X_k| / sum(w)``, so that a
+    sinusoid of amplitude A at a bin frequency reads A. Bins below ``f_low``
+    (2 Hz, the paper's Fig. 6 axis) are ignored.
+``A_lambda_max``, ``A_Mb_max``
+    Largest amplitude over all frames and bins ``>= f_low``; the baseline's
+    values are the references A_lambda_max0 and A_Mb_max0 of Eqs. 16-18.
+``A_lambda`` [rad]
+    Largest gear-walk amplitude in the frames that start at or after
+    ``t_lambda_max`` ("the rest maximum amplitude following the first peak").
+``A_lambda_hf`` [rad], ``A_Mb_hf`` [N*m]
+    Largest amplitude over all frames at bins ``>= f_high`` (10 Hz).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = ["CRITERIA", "CRITERIA_UNITS", "criteria", "stft_amplitude", "DEFAULT_SETTINGS"]
+
+CRITERIA = ("x_f", "sigma_max", "lambda_max", "M_b_max", "A_lambda", "A_lambda_hf",
+            "A_Mb_hf", "A_lambda_max", "A_Mb_max", "t_lambda_max", "t_stop")
+CRITERIA_UNITS = {"x_f": "m", "sigma_max": "-", "lambda_max": "rad", "M_b_max": "N*m",
+                  "A_lambda": "rad", "A_lambda_hf": "rad", "A_Mb_hf": "N*m",
+                  "A_lambda_max": "rad", "A_Mb_max": "N*m", "t_lambda_max": "s",
+                  "t_stop": "s"}
+N_CRIT = len(CRITERIA)
+C_XF, C_SIGMA, C_LAM, C_MB, C_AL, C_ALHF, C_AMBHF, C_ALMAX, C_AMBMAX, C_TLAM, C_TSTOP = range(N_CRIT)
+
+DEFAULT_SETTINGS = {"window": 512, "overlap": 256, "f_low": 2.0, "f_high": 10.0,
+                    "sigma_window": 2.0}
+
+
+def settings_vector(settings: dict | None = None) -> np.ndarray:
+    """Pack criteria settings into ``[window, overlap, f_low, f_high, sigma_window]``."""
+    s = dict(DEFAULT_SETTINGS)
+    for k, v in (settings or {}).items():
+        if k not in s:
+            raise ValueError(f"unknown criteria setting {k!r}; allowed: {', '.join(s)}")
+        s[k] = v
+    w = int(s["window"])
+    if w < 8 or w & (w - 1):
+        raise ValueError(f"criteria setting 'window': value {w} must be a power of two >= 8")
+    if not 0 <= int(s["overlap"]) < w:
+        raise ValueError(f"criteria setting 'overlap': value {s['overlap']} must be in [0, window)")
+    return np.array([w, int(s["overlap"]), float(s["f_low"]), float(s["f_high"]),
+                     float(s["sigma_window"])])
+
+
+@njit(cache=True)
+def _fft_inplace(re, im, cos_t, sin_t):
+    """Iterative radix-2 FFT of ``re + i im`` (length a power of two)."""
+    n = re.size
+    j = 0
+    for i in range(1, n):
+        bit = n >> 1
+        while j & bit:
+            j ^= bit
+            bit >>= 1
+        j |= bit
+        if i < j:
+            re[i], re[j] = re[j], re[i]
+            im[i], im[j] = im[j], im[i]
+    size = 2
+    while size <= n:
+        half = size >> 1
+        step = n // size
+        for start in range(0, n, size):
+            for k in range(half):
+                wr = cos_t[k * step]
+                wi = -sin_t[k * step]
+                a = start + k
+                b = a + half
+                tr = wr * re[b] - wi * im[b]
+                ti = wr * im[b] + wi * re[b]
+                re[b] = re[a] - tr
+                im[b] = im[a] - ti
+                re[a] += tr
+                im[a] += ti
+        size <<= 1
+
+
+@njit(cache=True)
+def _stft_pair(x, y, k0, n, nwin, hop, amp_x, amp_y):
+    """STFT amplitudes of two real signals at once (one complex FFT per frame).
+
+    ``x[k0:n]`` and ``y[k0:n]`` are framed; ``amp_x``/``amp_y`` of shape
+    (frames, nwin//2 + 1) are filled. Returns the number of frames.
+    """
+    nfr = 0
+    if n - k0 >= nwin:
+        nfr = (n - k0 - nwin) // hop + 1
+    nfr = min(nfr, amp_x.shape[0])
+    w = np.empty(nwin)
+    wsum = 0.0
+    for i in range(nwin):
+        w[i] = 0.54 - 0.46 * math.cos(2.0 * math.pi * i / (nwin - 1))
+        wsum += w[i]
+    cos_t = np.empty(nwin // 2)
+    sin_t = np.empty(nwin // 2)
+    for i in range(nwin // 2):
+        cos_t[i] = math.cos(2.0 * math.pi * i / nwin)
+        sin_t[i] = math.sin(2.0 * math.pi * i / nwin)
+    re = np.empty(nwin)
+    im = np.empty(nwin)
+    scale = 1.0 / wsum  # 2|X|/sum(w) for X, and the 1/2 of the pair split
+    for fr in range(nfr):
+        a = k0 + fr * hop
+        mx = 0.0
+        my = 0.0
+        for i in range(nwin):
+            mx += x[a + i]
+            my += y[a + i]
+        mx /= nwin
+        my /= nwin
+        for i in range(nwin):
+            re[i] = (x[a + i] - mx) * w[i]
+            im[i] = (y[a + i] - my) * w[i]
+        _fft_inplace(re, im, cos_t, sin_t)
+        for k in range(nwin // 2 + 1):
+            kk = (nwin - k) % nwin
+            # X_k = (Z_k + conj Z_{n-k}) / 2 ; Y_k = (Z_k - conj Z_{n-k}) / 2i
+            xr = re[k] + re[kk]
+            xi = im[k] - im[kk]
+            yr = im[k] + im[kk]
+            yi = re[kk] - re[k]
+            f = scale if 0 < k < nwin // 2 else 0.5 * scale
+            amp_x[fr, k] = f * math.sqrt(xr * xr + xi * xi)
+            amp_y[fr, k] = f * math.sqrt(yr * yr + yi * yi)
+    return nfr
+
+
+@njit(cache=True)
+def criteria_kernel(t, x_f, lam, sigma, M_b, n, k_brake, dt_ctrl, settings, out):
+    """Compute every criterion from recorded series (indices ``< n``) into ``out``."""
+    nwin = int(settings[0])
+    hop = nwin - int(settings[1])
+    f_low = settings[2]
+    f_high = settings[3]
+    sig_win = settings[4]
+    for i in range(out.size):
+        out[i] = np.nan
+    if n < 1:
+        return
+    out[C_XF] = x_f[n - 1]
+    out[C_TSTOP] = t[n - 1]
+    k_brake = min(k_brake, n - 1)
+    lmax = -np.inf
+    tl = t[k_brake]
+    smax = -np.inf
+    mbmax = 0.0
+    k_sig_end = k_brake + int(round(sig_win / dt_ctrl))
+    for k in range(k_brake, n):
+        if lam[k] > lmax:
+            lmax = lam[k]
+            tl = t[k]
+        if k <= k_sig_end and sigma[k] > smax:
+            smax = sigma[k]
+        if M_b[k] > mbmax:
+            mbmax = M_b[k]
+    out[C_LAM] = lmax
+    out[C_TLAM] = tl
+    out[C_SIGMA] = smax
+    out[C_MB] = mbmax
+
+    nfr_max = max((n - k_brake - nwin) // hop + 1, 0)
+    nb = nwin // 2 + 1
+    amp_l = np.zeros((max(nfr_max, 1), nb))
+    amp_m = np.zeros((max(nfr_max, 1), nb))
+    nfr = _stft_pair(lam, M_b, k_brake, n, nwin, hop, amp_l, amp_m)
+    fs = 1.0 / dt_ctrl
+    df = fs / nwin
+    k_lo = int(math.ceil(f_low / df - 1e-9))
+    k_hi = int(math.ceil(f_high / df - 1e-9))
+    al = 0.0
+    almax = 0.0
+    alhf = 0.0
+    ambmax = 0.0
+    ambhf = 0.0
+    for fr in range(nfr):
+        t_start = t[k_brake + fr * hop]
+        for k in range(k_lo, nb):
+            a = amp_l[fr, k]
+            m = amp_m[fr, k]
+            if a > almax:
+                almax = a
+            if m > ambmax:
+                ambmax = m
+            if t_start >= tl - 1e-12 and a > al:
+                al = a
+            if k >= k_hi:
+                if a > alhf:
+                    alhf = a
+                if m > ambhf:
+                    ambhf = m
+    out[C_AL] = al
+    out[C_ALMAX] = almax
+    out[C_ALHF] = alhf
+    out[C_AMBMAX] = ambmax
+    out[C_AMBHF] = ambhf
+
+
+def stft_amplitude(signal, fs=1000.0, window=512, overlap=256, t0=0.0):
+    """Single-sided STFT amplitude spectrogram, as used by the criteria.
+
+    Parameters
+    ----------
+    signal : array_like
+        Real samples at rate ``fs`` [Hz].
+    fs : float
+        Sampling rate [Hz].
+    window, overlap : int
+        Frame length (a power of two) and overlap, in samples.
+    t0 : float
+        Time of the first sample [s].
+
+    Returns
+    -------
+    times : ndarray
+        Centre time of each frame [s].
+    freqs : ndarray
+        Bin frequencies [Hz].
+    amplitude : ndarray, shape (frames, window//2 + 1)
+        ``2 |X_k| / sum(w)`` of the mean-removed, Hamming-windowed frames.
+    """
+    x = np.ascontiguousarray(signal, dtype=float)
+    hop = window - overlap
+    nfr = max((x.size - window) // hop + 1, 0)
+    amp = np.zeros((max(nfr, 1), window // 2 + 1))
+    dummy = np.zeros((max(nfr, 1), window // 2 + 1))
+    nfr = _stft_pair(x, np.zeros_like(x), 0, x.size, window, hop, amp, dummy)
+    times = t0 + (np.arange(nfr) * hop + window / 2) / fs
+    freqs = np.arange(window // 2 + 1) * fs / window
+    return times, freqs, amp[:nfr]
+
+
+def criteria(result, settings: dict | None = None) -> dict:
+    """Criteria of Section 3 for one simulation result.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        From :func:`gearwalk.simulate`.
+    settings : dict, optional
+        Override ``window``, ``overlap``, ``f_low`` [Hz], ``f_high`` [Hz] or
+        ``sigma_window`` [s] (defaults in :data:`DEFAULT_SETTINGS`).
+
+    Returns
+    -------
+    dict
+        ``{name: float}`` for every name of :data:`CRITERIA`, plus ``status``.
+    """
+    out = np.empty(N_CRIT)
+    rec = result.series
+    from .simulation import COL  # local: simulation imports this module
+
+    p = result.params
+    k_brake = int(round(p["t_brake"] / p["dt_ctrl"]))
+    criteria_kernel(rec[:, COL["t"]].copy(), rec[:, COL["x_f"]].copy(),
+                    rec[:, COL["lambda"]].copy(), rec[:, COL["sigma"]].copy(),
+                    rec[:, COL["M_b"]].copy(), rec.shape[0], k_brake, p["dt_ctrl"],
+                    settings_vector(settings), out)
+    res = {name: float(out[i]) for i, name in enumerate(CRITERIA)}
+    res["status"] = result.status
+    return res

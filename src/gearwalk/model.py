@@ -1,0 +1,255 @@
+"""Equations of motion of the 6-DOF gear-walk model (Appendix A).
+
+Generalised coordinates (Eq. 1), z pointing down::
+
+    q = [x_f, z_f, lambda, theta_w, s, theta_t]
+
+and the state vector ``y = [q, dq/dt]`` (12 entries). The equations are the
+Euler-Lagrange equations (A.1) of the kinetic energy (A.2), potential (A.3),
+dissipation (A.4) and virtual work (A.6) with the kinematics (A.7)-(A.12),
+derived by hand and checked against an independent symbolic derivation in
+``tests/test_model.py``. With ``a_1 = l0``, ``a_2 = l0 + l1 - s + l2/2`` and
+``a_w = l0 + l1 - s + l2`` (distances from the strut top)::
+
+    S(s)   = m1 a_1 + m2 a_2 + m_w a_w                      first moment
+    J_l(s) = J1 + J2 + J_wl + kappa (m1 a_1^2 + m2 a_2^2 + m_w a_w^2)
+
+``kappa = 2`` reproduces Eq. A.2 as printed (the strut members' l^2 terms
+appear twice: once inside 1/2 m (x'^2 + z'^2), once beside J); ``kappa = 1`` is
+the consistent kinetic energy. The mass matrix of ``[x_f, z_f, lambda, s]`` is::
+
+    [ M_t      0       -S cos   m_s sin ]
+    [ 0        M_t     -S sin  -m_s cos ]
+    [ -S cos  -S sin    J_l      0      ]
+    [ m_s sin -m_s cos  0        m_s    ]
+
+with ``M_t = M + m1 + m2 + m_w`` and ``m_s = m2 + m_w``. Rotating the first
+two rows by lambda splits it into two 2x2 blocks, solved in closed form.
+The hub and tyre rotations have diagonal inertia ``J_w`` and ``J_t``.
+
+Tyre: ``delta_t`` of Eq. 2, vertical force ``F_z = k_t delta_t`` only in
+compression, rolling radius ``R_g = R_w - delta_t`` (Eq. 3), friction
+``f = mu(sigma) F_z`` (Eq. 11) with the slip of Eq. 10 computed from the wheel
+centre speed ``x_w'`` (its denominator guarded at ``V_EPS``).
+
+Brake torque ``M_b >= 0`` acts on the tyre (Eq. A.6) and opposes its rotation;
+at zero tyre speed it acts as static friction (stick), so a locked wheel never
+turns backwards.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .parameters import INDEX
+
+# slip denominator guard: x_w' is never taken below this [m/s]
+V_EPS = 0.1
+
+# parameter slots (compile-time constants for numba)
+I_L0, I_L1, I_L2 = INDEX["l0"], INDEX["l1"], INDEX["l2"]
+I_M, I_M1, I_M2, I_MW = INDEX["M"], INDEX["m1"], INDEX["m2"], INDEX["m_w"]
+I_J1, I_J2, I_JWL, I_JW, I_JT = (INDEX["J1"], INDEX["J2"], INDEX["J_wl"],
+                                 INDEX["J_w"], INDEX["J_t"])
+I_KS, I_CS, I_KT = INDEX["k_s"], INDEX["c_s"], INDEX["k_t"]
+I_RW, I_RH = INDEX["R_w"], INDEX["R_h"]
+I_KL, I_CL, I_KTX, I_CTX = (INDEX["k_lambda"], INDEX["c_lambda"],
+                            INDEX["k_tx"], INDEX["c_tx"])
+I_G = INDEX["g"]
+I_MUD, I_MUC, I_MUB = INDEX["mu_D"], INDEX["mu_C"], INDEX["mu_B"]
+I_KAPPA = INDEX["kappa"]
+
+N_STATE = 12
+
+
+@njit(cache=True)
+def mu(sigma, D, C, B):
+    """Friction coefficient of Eq. 11, ``D sin(C arctan(B sigma))``."""
+    return D * math.sin(C * math.atan(B * sigma))
+
+
+@njit(cache=True)
+def dmu_dsigma(sigma, D, C, B):
+    """Slope of :func:`mu` with respect to the slip."""
+    x = B * sigma
+    return D * math.cos(C * math.atan(x)) * C * B / (1.0 + x * x)
+
+
+@njit(cache=True)
+def tyre_state(y, p):
+    """Tyre quantities of a state.
+
+    Returns
+    -------
+    delta_t, F_z, R_g, v_w, sigma : float
+        Tyre deflection [m] (Eq. 2), vertical force [N], rolling radius [m]
+        (Eq. 3), wheel-centre forward speed [m/s] and slip [-] (Eq. 10).
+    """
+    lam, s = y[2], y[4]
+    c = math.cos(lam)
+    sn = math.sin(lam)
+    L = p[I_L0] + p[I_L1] + p[I_L2]
+    a_w = L - s
+    delta = y[1] - s * c + L * (c - 1.0)
+    if delta > 0.0:
+        F_z = p[I_KT] * delta
+        R_g = p[I_RW] - delta
+    else:
+        F_z = 0.0
+        R_g = p[I_RW]
+    v_w = y[6] + y[10] * sn - a_w * c * y[8]
+    sigma = (v_w - y[11] * R_g) / max(v_w, V_EPS)
+    return delta, F_z, R_g, v_w, sigma
+
+
+@njit(cache=True, fastmath=True)
+def derivatives(y, p, M_b, out):
+    """Fill ``out`` with dy/dt for state ``y`` under brake torque ``M_b``.
+
+    Parameters
+    ----------
+    y : ndarray, shape (12,)
+        State ``[x_f, z_f, lambda, theta_w, s, theta_t]`` and their rates.
+    p : ndarray
+        Packed parameter vector (:func:`gearwalk.parameters.pack`).
+    M_b : float
+        Brake torque magnitude [N*m], ``>= 0``.
+    out : ndarray, shape (12,)
+        Written in place.
+
+    Returns
+    -------
+    float
+        The friction force ``f`` [N] (positive decelerates the aircraft).
+    """
+    l0 = p[I_L0]
+    l1 = p[I_L1]
+    l2 = p[I_L2]
+    m1 = p[I_M1]
+    m2 = p[I_M2]
+    mw = p[I_MW]
+    g = p[I_G]
+    kappa = p[I_KAPPA]
+    lam = y[2]
+    s = y[4]
+    vx = y[6]
+    dl = y[8]
+    ds = y[10]
+    omw = y[9]
+    omt = y[11]
+    c = math.cos(lam)
+    sn = math.sin(lam)
+    a2 = l0 + l1 - s + 0.5 * l2
+    aw = l0 + l1 - s + l2
+    m_s = m2 + mw
+    M_t = p[I_M] + m1 + m_s
+    S = m1 * l0 + m2 * a2 + mw * aw
+    P2 = m2 * a2 + mw * aw  # -dS/ds * ... : m2 a2 + m_w a_w
+    J_l = p[I_J1] + p[I_J2] + p[I_JWL] + kappa * (m1 * l0 * l0 + m2 * a2 * a2 + mw * aw * aw)
+
+    # tyre (same expressions as tyre_state, inlined for speed)
+    L = l0 + l1 + l2
+    delta = y[1] - s * c + L * (c - 1.0)
+    if delta > 0.0:
+        F_z = p[I_KT] * delta
+        R_g = p[I_RW] - delta
+    else:
+        F_z = 0.0
+        R_g = p[I_RW]
+    v_w = vx + ds * sn - aw * c * dl
+    sigma = (v_w - omt * R_g) / max(v_w, V_EPS)
+    f = p[I_MUD] * math.sin(p[I_MUC] * math.atan(p[I_MUB] * sigma)) * F_z
+
+    # right-hand sides: generalised forces - velocity terms - dV/dq - dR/dq'
+    dl2 = dl * dl
+    r_x = -f - S * dl2 * sn - 2.0 * m_s * ds * dl * c
+    r_z = g * M_t - F_z - 2.0 * m_s * ds * dl * sn + S * dl2 * c
+    r_l = (f * aw * c - g * S * sn - p[I_KL] * lam + F_z * aw * sn
+           - p[I_CL] * dl + 2.0 * kappa * P2 * ds * dl)
+    r_s = (-f * sn - kappa * P2 * dl2 - p[I_CS] * ds - g * m_s * c
+           - p[I_KS] * s + F_z * c)
+
+    # closed-form solve of the 4x4 block (rotation by lambda)
+    r_u = c * r_x + sn * r_z
+    r_w = sn * r_x - c * r_z
+    det1 = M_t * J_l - S * S
+    u = (J_l * r_u + S * r_l) / det1
+    a_l = (S * r_u + M_t * r_l) / det1
+    w = (r_w - r_s) / (M_t - m_s)
+    a_s = (M_t * r_s - m_s * r_w) / (m_s * (M_t - m_s))
+
+    # hub and tyre rotation
+    Rh2 = p[I_RH] * p[I_RH]
+    T_spring = p[I_KTX] * Rh2 * (y[3] - y[5]) + p[I_CTX] * Rh2 * (omw - omt)
+    T_o = f * R_g + T_spring
+    if omt > 0.0:
+        T_b = M_b
+    elif omt < 0.0:
+        T_b = -M_b
+    else:  # stuck: static brake friction up to M_b
+        T_b = min(max(T_o, -M_b), M_b)
+
+    out[0] = vx
+    out[1] = y[7]
+    out[2] = dl
+    out[3] = omw
+    out[4] = ds
+    out[5] = omt
+    out[6] = c * u + sn * w
+    out[7] = sn * u - c * w
+    out[8] = a_l
+    out[9] = -T_spring / p[I_JW]
+    out[10] = a_s
+    out[11] = (T_o - T_b) / p[I_JT]
+    return f
+
+
+@njit(cache=True)
+def slip_rate_bound(F_z, R_g, v_w, p):
+    """Upper bound [1/s] on the decay rate of the tyre-spin mode.
+
+    The friction torque's slope with respect to the tyre speed is
+    ``dmu/dsigma * F_z * R_g^2 / x_w'``; it grows like ``1/x_w'`` as the
+    aircraft slows. The slip can swing across the whole curve within one
+    controller period, so the curve's largest slope ``D C B`` (at zero slip) is
+    used rather than the local one. Arguments as returned by :func:`tyre_state`.
+    """
+    slope = abs(p[I_MUD] * p[I_MUC] * p[I_MUB])
+    Rh2 = p[I_RH] * p[I_RH]
+    return (slope * F_z * R_g * R_g / max(v_w, V_EPS) + p[I_CTX] * Rh2) / p[I_JT]
+
+
+@njit(cache=True)
+def energy(y, p):
+    """Mechanical energy T + V [J] of a state (for verification)."""
+    l0, l1, l2 = p[I_L0], p[I_L1], p[I_L2]
+    m1, m2, mw, M = p[I_M1], p[I_M2], p[I_MW], p[I_M]
+    g, kappa = p[I_G], p[I_KAPPA]
+    lam, s = y[2], y[4]
+    vx, vz, dl, ds = y[6], y[7], y[8], y[10]
+    c, sn = math.cos(lam), math.sin(lam)
+    a2 = l0 + l1 - s + 0.5 * l2
+    aw = l0 + l1 - s + l2
+    m_s = m2 + mw
+    M_t = M + m1 + m_s
+    S = m1 * l0 + m2 * a2 + mw * aw
+    J_l = p[I_J1] + p[I_J2] + p[I_JWL] + kappa * (m1 * l0 * l0 + m2 * a2 * a2 + mw * aw * aw)
+    T = (0.5 * M_t * (vx * vx + vz * vz) + 0.5 * m_s * ds * ds + 0.5 * J_l * dl * dl
+         + m_s * ds * (vx * sn - vz * c) - S * dl * (vx * c + vz * sn)
+         + 0.5 * p[I_JW] * y[9] ** 2 + 0.5 * p[I_JT] * y[11] ** 2)
+    L = l0 + l1 + l2
+    delta = y[1] - s * c + L * (c - 1.0)
+    V = (-g * (M_t * y[1] + S * c) + 0.5 * p[I_KL] * lam * lam + 0.5 * p[I_KS] * s * s
+         + 0.5 * p[I_KT] * max(delta, 0.0) ** 2
+         + 0.5 * p[I_KTX] * p[I_RH] ** 2 * (y[3] - y[5]) ** 2)
+    return T + V
+
+
+def accelerations(y, p, M_b=0.0):
+    """Return dy/dt (a new array) for state ``y``; convenience wrapper."""
+    out = np.empty(N_STATE)
+    derivatives(np.asarray(y, dtype=float), p, float(M_b), out)
+    return out

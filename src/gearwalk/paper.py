@@ -1,0 +1,83 @@
+"""The paper's published numbers (Tables 2-7, Section 3.3) and side-by-side tables."""
+
+from __future__ import annotations
+
+import pandas as pd
+
+# Table 2: mathematical model and virtual prototype, baseline parameters
+TABLE2 = {
+    "x_f": {"unit": "m", "model": 488.4, "prototype": 483.1},
+    "sigma_max": {"unit": "-", "model": 0.83, "prototype": 0.91},
+    "lambda_max": {"unit": "rad", "model": 0.074, "prototype": 0.077},
+    "M_b_max": {"unit": "N*m", "model": 25100.0, "prototype": 25100.0},
+}
+
+# Section 3.3: constraint references of Eqs. 15-18
+REFERENCES = {"x_f0": 488.4, "A_lambda_max0": 0.023, "A_Mb_max0": 6600.0}
+
+# Table 3: percent contributions (rows: parameters, columns: responses)
+TABLE3_RESPONSES = ("x_f", "lambda_max", "A_lambda", "A_lambda_hf", "A_Mb_hf")
+TABLE3 = {
+    "k_lambda": (16.67, 31.70, 12.28, 18.29, 2.53, 16.29),
+    "c_lambda": (11.10, 19.08, 19.41, 13.35, 18.62, 16.31),
+    "k_tx": (8.19, 5.41, 5.15, 4.44, 4.39, 5.52),
+    "c_tx": (5.91, 5.05, 4.40, 5.57, 3.43, 4.87),
+    "P_0": (7.94, 3.57, 6.19, 3.11, 6.44, 5.45),
+    "P_x": (5.03, 2.78, 3.02, 4.05, 4.63, 3.90),
+    "K_p": (24.04, 13.63, 12.22, 12.73, 20.32, 16.59),
+    "K_I": (12.75, 12.67, 25.45, 17.44, 15.05, 16.67),
+    "K_D": (8.37, 6.11, 11.88, 21.02, 24.59, 14.39),
+}
+TABLE3_TOP5 = ("k_lambda", "c_lambda", "K_p", "K_I", "K_D")
+
+# Tables 4-6: single-objective optima
+OPTIMA = {
+    "structure_feedback": {"table": 4, "x_f": 457.5, "lambda_max": 0.066, "improvement": 10.81,
+                           "variables": {"K_p": 544, "K_I": 2880, "K_D": 5,
+                                         "k_lambda": 1920600, "c_lambda": 15180}},
+    "feedback": {"table": 5, "x_f": 456.9, "lambda_max": 0.073, "improvement": 1.35,
+                 "variables": {"K_p": 544, "K_I": 2236, "K_D": 6}},
+    "feedforward": {"table": 6, "x_f": 488.3, "lambda_max": 0.055, "improvement": 25.68,
+                    "variables": {"K_p": 1056, "K_I": 2117, "K_D": 6, "b": 64}},
+}
+
+# Table 7: Pareto set (K_p, K_I, K_D, b, lambda_max, x_f)
+TABLE7 = [
+    (529, 2078, 6, 675, 0.0732, 456.1),
+    (886, 1914, 6, 202, 0.0653, 460.7),
+    (478, 2750, 5.5, 145, 0.0618, 465.1),
+    (531, 872, 8.7, 114, 0.0566, 469.8),
+    (799, 1513, 7, 81, 0.0559, 480.4),
+    (1085, 2117, 6, 49, 0.0550, 488.0),
+    (853, 1177, 8, 39, 0.0546, 494.0),
+    (948, 2456, 5, 28, 0.0542, 500.5),
+    (912, 2530, 7, 17, 0.0539, 506.3),
+]
+
+
+def table2(ours: dict) -> pd.DataFrame:
+    """Table 2 with our baseline beside the paper's two models.
+
+    Parameters
+    ----------
+    ours : dict
+        Our criteria (keys ``x_f sigma_max lambda_max M_b_max``).
+
+    Returns
+    -------
+    DataFrame
+        Rows per quantity; columns ``unit``, ``paper_model``,
+        ``paper_prototype``, ``this_model``, ``error_vs_paper_model_pct``.
+    """
+    rows = []
+    for q, ref in TABLE2.items():
+        v = float(ours[q])
+        rows.append({"quantity": q, "unit": ref["unit"], "paper_model": ref["model"],
+                     "paper_prototype": ref["prototype"], "this_model": v,
+                     "error_vs_paper_model_pct": 100.0 * (v / ref["model"] - 1.0)})
+    return pd.DataFrame(rows)
+
+
+def table3() -> pd.DataFrame:
+    """The paper's Table 3 as a DataFrame (percent; ``average`` column last)."""
+    return pd.DataFrame(TABLE3, index=[*TABLE3_RESPONSES, "average"]).T

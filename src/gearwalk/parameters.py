@@ -1,0 +1,235 @@
+"""Model parameters: names, units, defaults, validation and packing.
+
+Every quantity is in SI units except pressures, which are in MPa (the paper's
+unit). The controller gains therefore carry MPa: ``K_p`` in MPa per unit slip,
+``K_I`` in MPa/s, ``K_D`` in MPa*s.
+
+Published defaults come from the paper's Table 1 and Table B.1. The paper does
+not publish ``J1 J2 J_wl P_m M_sm sigma_m tau_valve N_d``; their defaults here
+are the values chosen by the ``calibrate`` stage (see ``config/config.yaml``
+and the README) and are kept identical to the workflow's baseline by a test.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = [
+    "ParameterError",
+    "PARAMETERS",
+    "RUNWAYS",
+    "default_parameters",
+    "resolve",
+    "pack",
+    "units",
+]
+
+
+class ParameterError(ValueError):
+    """A parameter name or value that the model does not accept."""
+
+
+@dataclass(frozen=True)
+class Spec:
+    """One parameter: default, unit, description and the allowed range."""
+
+    default: object
+    unit: str
+    description: str
+    kind: str = "real"  # real | choice | optional_real
+    low: float | None = None  # inclusive lower bound
+    low_open: bool = False  # True: the bound itself is excluded
+    high: float | None = None
+    choices: tuple = ()
+
+
+def _pos(default, unit, description):
+    return Spec(default, unit, description, low=0.0, low_open=True)
+
+
+def _nonneg(default, unit, description):
+    return Spec(default, unit, description, low=0.0)
+
+
+# Friction curve of Eq. 11: mu = D * sin(C * arctan(B * sigma)).
+# "frictionless" (mu = 0) exists for verification (energy balance) only.
+RUNWAYS = {
+    "dry": (0.8, 1.5344, 14.0326),
+    "wet": (0.4, 2.0192, 8.2098),
+    "icy": (0.2, 2.0875, 7.201788),
+    "frictionless": (0.0, 1.0, 1.0),
+}
+
+PARAMETERS: dict[str, Spec] = {
+    # geometry (Table B.1)
+    "l0": _pos(0.68, "m", "strut top to outer-cylinder mass centre"),
+    "l1": _pos(0.33, "m", "piston-rod top to outer-cylinder mass centre (s = 0)"),
+    "l2": _pos(0.67, "m", "piston-rod length"),
+    # masses and inertias
+    "M": _pos(7020.7, "kg", "equivalent fuselage mass"),
+    "m1": _pos(118.4, "kg", "outer-cylinder mass"),
+    "m2": _pos(58.1, "kg", "piston-rod mass"),
+    "m_w": _pos(104.7, "kg", "braking-wheel mass"),
+    "J1": _nonneg(18.25, "kg*m^2", "outer cylinder about its mass centre (unpublished)"),
+    "J2": _nonneg(2.173, "kg*m^2", "piston rod about its mass centre (unpublished)"),
+    "J_wl": _nonneg(4.22, "kg*m^2", "wheel about its mass centre, strut rotation (unpublished)"),
+    "J_w": _pos(1.15, "kg*m^2", "wheel hub about the axle"),
+    "J_t": _pos(3.07, "kg*m^2", "tyre about the axle"),
+    # springs and dampers
+    "k_s": _pos(5.1e5, "N/m", "shock-absorber stiffness"),
+    "c_s": _nonneg(2.9e4, "N*s/m", "shock-absorber damping"),
+    "k_t": _pos(2.5e6, "N/m", "tyre vertical stiffness"),
+    "R_w": _pos(0.38, "m", "unloaded tyre radius"),
+    "R_h": _pos(0.18, "m", "hub radius"),
+    "k_lambda": _pos(1.746e6, "N*m/rad", "strut fore-aft (gear-walk) stiffness"),
+    "c_lambda": _nonneg(1.38e4, "N*m*s/rad", "strut fore-aft damping"),
+    "k_tx": _pos(1.492e6, "N/m", "tyre longitudinal stiffness (hub-tyre spring)"),
+    "c_tx": _nonneg(1980.0, "N*s/m", "tyre longitudinal damping"),
+    # anti-skid controller and brake (Table 1, Eqs. 10, 12-14, 20)
+    "K_p": _nonneg(105.0, "MPa", "PID proportional gain on slip error"),
+    "K_I": _nonneg(2000.0, "MPa/s", "PID integral gain"),
+    "K_D": _nonneg(1.0, "MPa*s", "PID derivative gain"),
+    "P_0": _nonneg(1.0, "MPa", "pressure dead band (return spring)"),
+    "P_x": _pos(8.3, "MPa", "pressure where the falling line k2 reaches M_sm"),
+    "P_m": _pos(10.5, "MPa", "maximum brake pressure (unpublished)"),
+    "M_sm": _pos(25100.0, "N*m", "maximum brake torque (unpublished)"),
+    "sigma_m": Spec(0.2, "-", "optimal slip, the controller target (unpublished)",
+                    low=0.0, low_open=True, high=1.0),
+    "b": Spec(None, "rad/s", "feedforward pole of Eq. 20; None: step target",
+              kind="optional_real", low=0.0, low_open=True),
+    "tau_valve": _nonneg(0.05704, "s", "servo-valve first-order lag, 0: none (unpublished)"),
+    "N_d": _pos(860.3, "rad/s", "derivative filter pole (unpublished)"),
+    "anti_windup": Spec("none", "-", "integrator anti-windup", kind="choice",
+                        choices=("none", "clamp")),
+    # operating condition
+    "runway": Spec("dry", "-", "runway surface of Eq. 11", kind="choice",
+                   choices=tuple(RUNWAYS)),
+    "v_0": _pos(77.0, "m/s", "touchdown forward speed"),
+    "sink_speed": _nonneg(0.5, "m/s", "touchdown sink speed (z down)"),
+    "t_brake": _nonneg(1.0, "s", "brake onset"),
+    "v_stop": _pos(1.0, "m/s", "run ends when the fuselage speed drops below this"),
+    "t_max": _pos(90.0, "s", "simulated-time limit; reaching it gives status t_max"),
+    # numerics
+    "dt": _pos(1.0e-3, "s", "largest integration step (RK4)"),
+    "dt_ctrl": _pos(1.0e-3, "s", "controller period (zero-order hold)"),
+    "slip_step_factor": _pos(2.0, "-", "step limit h <= factor / (tyre-slip stiffness rate)"),
+    "kinetic_energy": Spec("paper", "-", "'paper': T of Eq. A.2 as printed; "
+                           "'consistent': strut l^2 terms counted once",
+                           kind="choice", choices=("paper", "consistent")),
+    "g": _pos(9.81, "m/s^2", "gravitational acceleration"),
+}
+
+# Order of the numeric vector handed to the compiled kernels.
+_NUMERIC = [k for k, s in PARAMETERS.items() if s.kind == "real"]
+# Extra slots: b (or -1), runway D, C, B, kappa, anti_windup flag.
+INDEX = {name: i for i, name in enumerate(_NUMERIC)}
+INDEX["b"] = len(INDEX)
+INDEX["mu_D"] = len(INDEX)
+INDEX["mu_C"] = len(INDEX)
+INDEX["mu_B"] = len(INDEX)
+INDEX["kappa"] = len(INDEX)
+INDEX["anti_windup"] = len(INDEX)
+N_PARAM = len(INDEX)
+
+
+def default_parameters() -> dict:
+    """Return a fresh dict of every parameter at its default value."""
+    return {k: s.default for k, s in PARAMETERS.items()}
+
+
+def units() -> dict:
+    """Return ``{name: unit}`` for every parameter."""
+    return {k: s.unit for k, s in PARAMETERS.items()}
+
+
+def _allowed(spec: Spec) -> str:
+    if spec.kind == "choice":
+        return "one of " + ", ".join(repr(c) for c in spec.choices)
+    lo = "" if spec.low is None else (f"> {spec.low:g}" if spec.low_open else f">= {spec.low:g}")
+    hi = "" if spec.high is None else f"<= {spec.high:g}"
+    txt = " and ".join(t for t in (lo, hi) if t) or "any finite number"
+    if spec.kind == "optional_real":
+        txt = f"null (none) or a number {txt}"
+    else:
+        txt = f"a number {txt}"
+    return txt
+
+
+def _check_value(name: str, value, spec: Spec):
+    if spec.kind == "choice":
+        if value not in spec.choices:
+            raise ParameterError(f"parameter {name!r}: value {value!r} is not allowed; "
+                                 f"allowed: {_allowed(spec)}")
+        return value
+    if spec.kind == "optional_real" and value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ParameterError(f"parameter {name!r}: value {value!r} is not a number; "
+                             f"allowed: {_allowed(spec)}")
+    v = float(value)
+    bad = not math.isfinite(v)
+    if spec.low is not None:
+        bad |= v <= spec.low if spec.low_open else v < spec.low
+    if spec.high is not None:
+        bad |= v > spec.high
+    if bad:
+        raise ParameterError(f"parameter {name!r}: value {value!r} is out of range; "
+                             f"allowed: {_allowed(spec)} [{spec.unit}]")
+    return v
+
+
+def resolve(overrides: dict | None = None) -> dict:
+    """Merge ``overrides`` into the defaults and validate every value.
+
+    Parameters
+    ----------
+    overrides : dict, optional
+        ``{name: value}``; names must be keys of :data:`PARAMETERS`.
+
+    Returns
+    -------
+    dict
+        The complete, validated parameter set (plain Python values).
+
+    Raises
+    ------
+    ParameterError
+        For an unknown name, a non-number, a value out of its range, or an
+        inconsistent set (``P_m`` must exceed ``P_x``, which must exceed ``P_0``).
+    """
+    params = default_parameters()
+    for name, value in (overrides or {}).items():
+        if name not in PARAMETERS:
+            raise ParameterError(f"unknown parameter {name!r}; allowed: "
+                                 + ", ".join(PARAMETERS))
+        params[name] = value
+    for name, spec in PARAMETERS.items():
+        params[name] = _check_value(name, params[name], spec)
+    if not params["P_0"] < params["P_x"] < params["P_m"]:
+        raise ParameterError(
+            f"parameters 'P_0', 'P_x', 'P_m': need P_0 < P_x < P_m so that the brake "
+            f"lines satisfy k1 < k2; got P_0={params['P_0']}, P_x={params['P_x']}, "
+            f"P_m={params['P_m']}")
+    if params["dt"] > params["dt_ctrl"]:
+        raise ParameterError(f"parameter 'dt': value {params['dt']} exceeds dt_ctrl="
+                             f"{params['dt_ctrl']}; allowed: dt <= dt_ctrl")
+    if params["t_max"] <= params["t_brake"]:
+        raise ParameterError(f"parameter 't_max': value {params['t_max']} must exceed "
+                             f"t_brake={params['t_brake']}")
+    return params
+
+
+def pack(params: dict) -> np.ndarray:
+    """Pack a resolved parameter dict into the float vector the kernels read."""
+    p = np.empty(N_PARAM)
+    for name in _NUMERIC:
+        p[INDEX[name]] = params[name]
+    p[INDEX["b"]] = -1.0 if params["b"] is None else params["b"]
+    D, C, B = RUNWAYS[params["runway"]]
+    p[INDEX["mu_D"]], p[INDEX["mu_C"]], p[INDEX["mu_B"]] = D, C, B
+    p[INDEX["kappa"]] = 2.0 if params["kinetic_energy"] == "paper" else 1.0
+    p[INDEX["anti_windup"]] = 1.0 if params["anti_windup"] == "clamp" else 0.0
+    return p

@@ -1,0 +1,113 @@
+"""Figures of the paper, regenerated from the (Parquet) results.
+
+Every function takes DataFrames as read from the results and writes one PNG.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .criteria import stft_amplitude  # noqa: E402
+
+
+def _save(fig, path):
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp.png")
+    fig.savefig(tmp, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    tmp.replace(path)
+
+
+def fig4(series: dict, path, title="Fig. 4: baseline (this model)"):
+    """Taxiing distance, slip, gear walk and brake torque of one or more runs.
+
+    Parameters
+    ----------
+    series : dict
+        ``{label: DataFrame}`` of simulation series (columns of
+        :data:`gearwalk.simulation.COLUMNS`).
+    path : path-like
+        PNG to write.
+    """
+    fig, ax = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    for label, df in series.items():
+        ax[0, 0].plot(df["t"], df["x_f"], label=label)
+        ax[0, 1].plot(df["t"], df["sigma"], lw=0.8, label=label)
+        ax[1, 0].plot(df["t"], df["lambda"], lw=0.8, label=label)
+        ax[1, 1].plot(df["t"], df["M_b"], lw=0.8, label=label)
+    first = next(iter(series.values()))
+    ax[0, 1].plot(first["t"], first["sigma_ref"], "k--", lw=0.8, label="target")
+    for a, lab in zip(ax.flat, ["(a) taxiing distance x_f [m]", "(b) slip sigma [-]",
+                                "(c) gear-walk angle lambda [rad]",
+                                "(d) brake torque M_b [N m]"]):
+        a.set_title(lab, fontsize=10)
+        a.grid(alpha=0.3)
+    ax[0, 1].set_ylim(-0.1, 1.05)
+    for a in ax[1]:
+        a.set_xlabel("t [s]")
+    ax[0, 1].legend(fontsize=8)
+    fig.suptitle(title)
+    _save(fig, path)
+
+
+def _fft_window(df, col, t0, t1):
+    seg = df[(df["t"] >= t0) & (df["t"] < t1)][col].to_numpy()
+    seg = seg - seg.mean()
+    amp = 2.0 * np.abs(np.fft.rfft(seg)) / max(seg.size, 1)
+    fs = 1.0 / float(df["t"].iloc[1] - df["t"].iloc[0])
+    return np.fft.rfftfreq(seg.size, 1.0 / fs), amp
+
+
+def fig6(df, path, t_brake=1.0, settings=None):
+    """STFT spectrograms of gear walk and brake torque, and two FFT windows.
+
+    Parameters
+    ----------
+    df : DataFrame
+        Baseline series.
+    path : path-like
+        PNG to write.
+    t_brake : float
+        Brake onset [s]; the STFT starts there, as the criteria do.
+    settings : dict, optional
+        ``window`` and ``overlap`` (default 512, 256).
+    """
+    s = {"window": 512, "overlap": 256, **(settings or {})}
+    d = df[df["t"] >= t_brake - 1e-9]
+    fs = 1.0 / float(df["t"].iloc[1] - df["t"].iloc[0])
+    fig, ax = plt.subplots(2, 2, figsize=(12, 7.5))
+    for a, col, lab, unit in [(ax[0, 0], "lambda", "(a) gear walk", "rad"),
+                              (ax[0, 1], "M_b", "(b) brake torque", "N m")]:
+        t, f, A = stft_amplitude(d[col].to_numpy(), fs, int(s["window"]), int(s["overlap"]),
+                                 t0=float(d["t"].iloc[0]))
+        keep = f <= 40.0
+        m = a.pcolormesh(t, f[keep], A[:, keep].T, shading="nearest", cmap="viridis")
+        fig.colorbar(m, ax=a, label=f"amplitude [{unit}]")
+        a.set_title(f"{lab} STFT (512 Hamming, 256 overlap, mean removed)", fontsize=9)
+        a.set_xlabel("t [s]")
+        a.set_ylabel("f [Hz]")
+    for a, (t0, t1) in zip(ax[1], [(1.5, 2.5), (8.0, 9.0)]):
+        if d["t"].iloc[-1] < t1:
+            a.set_title(f"FFT {t0}-{t1} s: run ended at {d['t'].iloc[-1]:.1f} s", fontsize=9)
+            continue
+        f, Am = _fft_window(df, "M_b", t0, t1)
+        f, Al = _fft_window(df, "lambda", t0, t1)
+        keep = (f >= 2.0) & (f <= 40.0)
+        a.plot(f[keep], Am[keep], "k", label="brake torque [N m]")
+        a.set_ylabel("M_b amplitude [N m]")
+        a2 = a.twinx()
+        a2.plot(f[keep], Al[keep], "r", label="gear walk [rad]")
+        a2.set_ylabel("lambda amplitude [rad]", color="r")
+        a.set_title(f"({'c' if t0 < 5 else 'd'}) FFT {t0}-{t1} s", fontsize=9)
+        a.set_xlabel("f [Hz]")
+        a.grid(alpha=0.3)
+    fig.suptitle("Fig. 6: amplitude-frequency content of the baseline (this model)")
+    fig.tight_layout()
+    _save(fig, path)

@@ -1,0 +1,28 @@
+# Shared setup: config validation and helpers that turn config values into plain,
+# key-sorted Python values for `params:` (so a change reruns exactly what uses it).
+import json
+
+from snakemake.utils import min_version, validate
+
+min_version("9.0")
+
+validate(config, "../schemas/config.schema.yaml")
+
+from gearwalk.config import ConfigError, check_config
+
+try:
+    check_config(config)
+except ConfigError as exc:
+    raise WorkflowError(f"config error: {exc}")
+
+RESULTS = "results"
+ENV = "../envs/gearwalk.yaml"
+
+
+def plain(value):
+    """Recursively sorted dicts, lists, and plain float/int/str/bool/None."""
+    return json.loads(json.dumps(value, sort_keys=True))
+
+
+MODEL = plain(config["model"])
+CRITERIA = plain(config["criteria"])

@@ -1,0 +1,43 @@
+rule calibrate:
+    output:
+        values=f"{RESULTS}/calibration/calibration.json",
+        residuals=f"{RESULTS}/calibration/residuals.csv",
+        history=f"{RESULTS}/calibration/history.parquet",
+    params:
+        model=MODEL,
+        settings=plain(config["calibration"]),
+    threads: workflow.cores
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    log:
+        f"{RESULTS}/logs/calibrate.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/calibrate.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/calibrate.py"
+
+
+rule validation:
+    output:
+        series=f"{RESULTS}/validation/baseline.parquet",
+        table2=f"{RESULTS}/validation/table2.csv",
+        criteria=f"{RESULTS}/validation/criteria.json",
+        fig4=f"{RESULTS}/validation/fig4.png",
+        fig6=f"{RESULTS}/validation/fig6.png",
+    params:
+        model=MODEL,
+        criteria=CRITERIA,
+    resources:
+        mem_mb=500,
+        runtime=5,
+    log:
+        f"{RESULTS}/logs/validation.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/validation.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/validation.py"
