@@ -64,6 +64,12 @@ I_KAPPA = INDEX["kappa"]
 
 N_STATE = 12
 
+# mu(sigma) table: cubic Hermite on a uniform grid with exact slopes (error < 2e-9)
+MU_LO = -2.0
+MU_HI = 2.0
+MU_N = 2001
+MU_H = (MU_HI - MU_LO) / (MU_N - 1)
+
 
 @njit(cache=True)
 def mu(sigma, D, C, B):
@@ -78,6 +84,57 @@ def dmu_dsigma(sigma, D, C, B):
     return D * math.cos(C * math.atan(x)) * C * B / (1.0 + x * x)
 
 
+# slots of the work array made by prepare(): derived constants, then the mu table
+W_MT, W_MS, W_INV_DET2W, W_INV_DET2S, W_L, W_JSUM, W_M1L0, W_M1L02 = range(8)
+W_KTXR, W_CTXR, W_INV_JW, W_INV_JT = range(8, 12)
+W_TAB = 16
+
+
+@njit(cache=True)
+def prepare(p):
+    """Work array for :func:`derivatives`: constants derived from ``p`` and the
+    friction table (``[mu, dmu/dsigma]`` at ``MU_N`` slips in ``[MU_LO, MU_HI]``).
+    Computed once per run so the right-hand side does no divisions by constants.
+    """
+    D, C, B = p[I_MUD], p[I_MUC], p[I_MUB]
+    w = np.zeros(W_TAB + 2 * MU_N)
+    m_s = p[I_M2] + p[I_MW]
+    M_t = p[I_M] + p[I_M1] + m_s
+    Rh2 = p[I_RH] * p[I_RH]
+    w[W_MT] = M_t
+    w[W_MS] = m_s
+    w[W_INV_DET2W] = 1.0 / (M_t - m_s)
+    w[W_INV_DET2S] = 1.0 / (m_s * (M_t - m_s))
+    w[W_L] = p[I_L0] + p[I_L1] + p[I_L2]
+    w[W_JSUM] = p[I_J1] + p[I_J2] + p[I_JWL]
+    w[W_M1L0] = p[I_M1] * p[I_L0]
+    w[W_M1L02] = p[I_M1] * p[I_L0] * p[I_L0]
+    w[W_KTXR] = p[I_KTX] * Rh2
+    w[W_CTXR] = p[I_CTX] * Rh2
+    w[W_INV_JW] = 1.0 / p[I_JW]
+    w[W_INV_JT] = 1.0 / p[I_JT]
+    for i in range(MU_N):
+        x = MU_LO + i * MU_H
+        w[W_TAB + 2 * i] = mu(x, D, C, B)
+        w[W_TAB + 2 * i + 1] = dmu_dsigma(x, D, C, B)
+    return w
+
+
+@njit(cache=True)
+def mu_interp(sigma, w, p):
+    """``mu(sigma)`` from the table in :func:`prepare` (exact formula outside it)."""
+    u = (sigma - MU_LO) * (1.0 / MU_H)
+    if u < 0.0 or u >= MU_N - 1:
+        return mu(sigma, p[I_MUD], p[I_MUC], p[I_MUB])
+    i = int(u)
+    t = u - i
+    t2 = t * t
+    t3 = t2 * t
+    j = W_TAB + 2 * i
+    return ((2.0 * t3 - 3.0 * t2 + 1.0) * w[j] + (t3 - 2.0 * t2 + t) * MU_H * w[j + 1]
+            + (-2.0 * t3 + 3.0 * t2) * w[j + 2] + (t3 - t2) * MU_H * w[j + 3])
+
+
 @njit(cache=True)
 def tyre_state(y, p):
     """Tyre quantities of a state.
@@ -89,8 +146,8 @@ def tyre_state(y, p):
         (Eq. 3), wheel-centre forward speed [m/s] and slip [-] (Eq. 10).
     """
     lam, s = y[2], y[4]
-    c = math.cos(lam)
     sn = math.sin(lam)
+    c = math.sqrt(1.0 - sn * sn)
     L = p[I_L0] + p[I_L1] + p[I_L2]
     a_w = L - s
     delta = y[1] - s * c + L * (c - 1.0)
@@ -106,7 +163,7 @@ def tyre_state(y, p):
 
 
 @njit(cache=True, fastmath=True)
-def derivatives(y, p, M_b, out):
+def derivatives(y, p, M_b, out, w):
     """Fill ``out`` with dy/dt for state ``y`` under brake torque ``M_b``.
 
     Parameters
@@ -119,6 +176,8 @@ def derivatives(y, p, M_b, out):
         Brake torque magnitude [N*m], ``>= 0``.
     out : ndarray, shape (12,)
         Written in place.
+    w : ndarray
+        Work array of :func:`prepare` for ``p``.
 
     Returns
     -------
@@ -128,7 +187,6 @@ def derivatives(y, p, M_b, out):
     l0 = p[I_L0]
     l1 = p[I_L1]
     l2 = p[I_L2]
-    m1 = p[I_M1]
     m2 = p[I_M2]
     mw = p[I_MW]
     g = p[I_G]
@@ -140,19 +198,18 @@ def derivatives(y, p, M_b, out):
     ds = y[10]
     omw = y[9]
     omt = y[11]
-    c = math.cos(lam)
     sn = math.sin(lam)
+    c = math.sqrt(1.0 - sn * sn)  # cos(lambda) for |lambda| < pi/2 (diverged beyond 1 rad)
     a2 = l0 + l1 - s + 0.5 * l2
     aw = l0 + l1 - s + l2
-    m_s = m2 + mw
-    M_t = p[I_M] + m1 + m_s
-    S = m1 * l0 + m2 * a2 + mw * aw
-    P2 = m2 * a2 + mw * aw  # -dS/ds * ... : m2 a2 + m_w a_w
-    J_l = p[I_J1] + p[I_J2] + p[I_JWL] + kappa * (m1 * l0 * l0 + m2 * a2 * a2 + mw * aw * aw)
+    m_s = w[W_MS]
+    M_t = w[W_MT]
+    S = w[W_M1L0] + m2 * a2 + mw * aw
+    P2 = m2 * a2 + mw * aw  # = -dS/ds * ... : m2 a2 + m_w a_w
+    J_l = w[W_JSUM] + kappa * (w[W_M1L02] + m2 * a2 * a2 + mw * aw * aw)
 
     # tyre (same expressions as tyre_state, inlined for speed)
-    L = l0 + l1 + l2
-    delta = y[1] - s * c + L * (c - 1.0)
+    delta = y[1] - s * c + w[W_L] * (c - 1.0)
     if delta > 0.0:
         F_z = p[I_KT] * delta
         R_g = p[I_RW] - delta
@@ -161,7 +218,7 @@ def derivatives(y, p, M_b, out):
         R_g = p[I_RW]
     v_w = vx + ds * sn - aw * c * dl
     sigma = (v_w - omt * R_g) / max(v_w, V_EPS)
-    f = p[I_MUD] * math.sin(p[I_MUC] * math.atan(p[I_MUB] * sigma)) * F_z
+    f = mu_interp(sigma, w, p) * F_z
 
     # right-hand sides: generalised forces - velocity terms - dV/dq - dR/dq'
     dl2 = dl * dl
@@ -175,15 +232,14 @@ def derivatives(y, p, M_b, out):
     # closed-form solve of the 4x4 block (rotation by lambda)
     r_u = c * r_x + sn * r_z
     r_w = sn * r_x - c * r_z
-    det1 = M_t * J_l - S * S
-    u = (J_l * r_u + S * r_l) / det1
-    a_l = (S * r_u + M_t * r_l) / det1
-    w = (r_w - r_s) / (M_t - m_s)
-    a_s = (M_t * r_s - m_s * r_w) / (m_s * (M_t - m_s))
+    inv1 = 1.0 / (M_t * J_l - S * S)
+    u = (J_l * r_u + S * r_l) * inv1
+    a_l = (S * r_u + M_t * r_l) * inv1
+    ww = (r_w - r_s) * w[W_INV_DET2W]
+    a_s = (M_t * r_s - m_s * r_w) * w[W_INV_DET2S]
 
     # hub and tyre rotation
-    Rh2 = p[I_RH] * p[I_RH]
-    T_spring = p[I_KTX] * Rh2 * (y[3] - y[5]) + p[I_CTX] * Rh2 * (omw - omt)
+    T_spring = w[W_KTXR] * (y[3] - y[5]) + w[W_CTXR] * (omw - omt)
     T_o = f * R_g + T_spring
     if omt > 0.0:
         T_b = M_b
@@ -198,12 +254,12 @@ def derivatives(y, p, M_b, out):
     out[3] = omw
     out[4] = ds
     out[5] = omt
-    out[6] = c * u + sn * w
-    out[7] = sn * u - c * w
+    out[6] = c * u + sn * ww
+    out[7] = sn * u - c * ww
     out[8] = a_l
-    out[9] = -T_spring / p[I_JW]
+    out[9] = -T_spring * w[W_INV_JW]
     out[10] = a_s
-    out[11] = (T_o - T_b) / p[I_JT]
+    out[11] = (T_o - T_b) * w[W_INV_JT]
     return f
 
 
@@ -251,5 +307,5 @@ def energy(y, p):
 def accelerations(y, p, M_b=0.0):
     """Return dy/dt (a new array) for state ``y``; convenience wrapper."""
     out = np.empty(N_STATE)
-    derivatives(np.asarray(y, dtype=float), p, float(M_b), out)
+    derivatives(np.asarray(y, dtype=float), p, float(M_b), out, prepare(p))
     return out

@@ -115,7 +115,7 @@ PARAMETERS: dict[str, Spec] = {
     # numerics
     "dt": _pos(1.0e-3, "s", "largest integration step (RK4)"),
     "dt_ctrl": _pos(1.0e-3, "s", "controller period (zero-order hold)"),
-    "slip_step_factor": _pos(2.0, "-", "step limit h <= factor / (tyre-slip stiffness rate)"),
+    "slip_step_factor": _pos(2.5, "-", "step limit h <= factor / (tyre-slip stiffness rate)"),
     "kinetic_energy": Spec("paper", "-", "'paper': T of Eq. A.2 as printed; "
                            "'consistent': strut l^2 terms counted once",
                            kind="choice", choices=("paper", "consistent")),

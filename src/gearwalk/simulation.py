@@ -32,12 +32,13 @@ import math
 import os
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 import pandas as pd
 from numba import njit, prange
 
 from .criteria import CRITERIA, N_CRIT, criteria_kernel, settings_vector
-from .model import I_RW, N_STATE, derivatives, slip_rate_bound, tyre_state
+from .model import I_RW, N_STATE, derivatives, mu_interp, prepare, slip_rate_bound, tyre_state
 from .parameters import INDEX, N_PARAM, pack, resolve
 
 __all__ = ["SimulationResult", "simulate", "simulate_batch", "STATUS", "COLUMNS",
@@ -69,29 +70,27 @@ I_SIGM, I_B, I_TAU, I_ND, I_AW = (_P[k] for k in ("sigma_m", "b", "tau_valve", "
 I_V0, I_SINK, I_TB, I_VSTOP, I_TMAX = (_P[k] for k in ("v_0", "sink_speed", "t_brake",
                                                        "v_stop", "t_max"))
 I_DT, I_DTC, I_SSF = _P["dt"], _P["dt_ctrl"], _P["slip_step_factor"]
-INDEX_MUD, INDEX_MUC, INDEX_MUB = INDEX["mu_D"], INDEX["mu_C"], INDEX["mu_B"]
 
 
 @njit(cache=True)
-def _rk4(y, p, M_b, h, k1, k2, k3, k4, tmp):
-    derivatives(y, p, M_b, k1)
+def _rk4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab):
+    derivatives(y, p, M_b, k1, tab)
     for i in range(N_STATE):
         tmp[i] = y[i] + 0.5 * h * k1[i]
-    derivatives(tmp, p, M_b, k2)
+    derivatives(tmp, p, M_b, k2, tab)
     for i in range(N_STATE):
         tmp[i] = y[i] + 0.5 * h * k2[i]
-    derivatives(tmp, p, M_b, k3)
+    derivatives(tmp, p, M_b, k3, tab)
     for i in range(N_STATE):
         tmp[i] = y[i] + h * k3[i]
-    derivatives(tmp, p, M_b, k4)
+    derivatives(tmp, p, M_b, k4, tab)
     for i in range(N_STATE):
         y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
 @njit(cache=True)
-def _record(rec, k, t, y, p, tyre, sig_ref, P_cmd, P_b, M_b):
+def _record(rec, k, t, y, p, w, tyre, sig_ref, P_cmd, P_b, M_b):
     delta, F_z, R_g, v_w, sigma = tyre
-    D, C, B = p[INDEX_MUD], p[INDEX_MUC], p[INDEX_MUB]
     rec[k, 0] = t
     rec[k, 1] = y[0]
     rec[k, 2] = y[6]
@@ -110,7 +109,7 @@ def _record(rec, k, t, y, p, tyre, sig_ref, P_cmd, P_b, M_b):
     rec[k, 15] = y[11]
     rec[k, 16] = y[9]
     rec[k, 17] = F_z
-    rec[k, 18] = D * math.sin(C * math.atan(B * sigma)) * F_z
+    rec[k, 18] = mu_interp(sigma, w, p) * F_z
     rec[k, 19] = delta
 
 
@@ -130,6 +129,7 @@ def _run(p, rec):
     k3 = np.empty(N_STATE)
     k4 = np.empty(N_STATE)
     tmp = np.empty(N_STATE)
+    tab = prepare(p)
     K_p, K_I, K_D, N_d = p[I_KP], p[I_KI], p[I_KD], p[I_ND]
     P_0, P_m, M_sm = p[I_P0], p[I_PM], p[I_MSM]
     k_1 = M_sm / (P_m - P_0)  # Eq. 13, rising line
@@ -174,7 +174,7 @@ def _run(p, rec):
             P_b += alpha * (P_cmd - P_b)
             dp = max(P_b - P_0, 0.0)
             M_b = min(max(M_b, k_1 * dp), k_2 * dp, M_sm)
-        _record(rec, k, t, y, p, tyre, sig_ref, P_cmd, P_b, M_b)
+        _record(rec, k, t, y, p, tab, tyre, sig_ref, P_cmd, P_b, M_b)
         rows = k + 1
         if k > 0 and y[6] < p[I_VSTOP]:
             status = ST_OK
@@ -189,7 +189,7 @@ def _run(p, rec):
         h = dtc / n_sub
         for _ in range(n_sub):
             om_before = y[11]
-            _rk4(y, p, M_b, h, k1, k2, k3, k4, tmp)
+            _rk4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab)
             if M_b > 0.0 and om_before >= 0.0 and y[11] < 0.0:
                 y[11] = 0.0
         steps += n_sub
@@ -203,7 +203,7 @@ def _run(p, rec):
         tyre = tyre_state(y, p)
         if abs(y[2]) > 1.0 or tyre[0] > p[I_RW]:
             status = ST_DIV
-            _record(rec, k + 1, t + dtc, y, p, tyre, sig_ref, P_cmd, P_b, M_b)
+            _record(rec, k + 1, t + dtc, y, p, tab, tyre, sig_ref, P_cmd, P_b, M_b)
             rows = k + 2
             break
     return rows, status, steps
@@ -315,6 +315,7 @@ def simulate_batch(overrides_list, base: dict | None = None, settings: dict | No
     status = np.empty(len(rows), dtype=np.int64)
     steps = np.empty(len(rows), dtype=np.int64)
     set_threads(threads if threads else os.environ.get("GEARWALK_THREADS"))
+    numba.set_parallel_chunksize(1)  # dynamic: run times vary (icy runs are 4x longer)
     _batch(P, settings_vector(settings), n_max, crit, status, steps)
     df = pd.DataFrame(crit, columns=list(CRITERIA))
     df["status"] = [STATUS[s] for s in status]

@@ -1,0 +1,11 @@
+# Small study for CI and tests: merged over config.yaml with --configfile config/test.yaml.
+calibration:
+  bounds:
+    P_m: [10.5, 30.0]
+    tau_valve: [0.0, 0.1]
+    sigma_m: [0.1, 0.2]
+    N_d: [10.0, 1000.0]
+  n_scan: 16
+  starts: 1
+  maxiter: 10
+  seed: 1

@@ -1,0 +1,66 @@
+"""STFT amplitudes and criteria definitions on synthetic signals."""
+
+import numpy as np
+import pytest
+
+import gearwalk as gw
+from gearwalk.criteria import C_AL, C_ALHF, C_ALMAX, C_AMBHF, C_LAM, C_TLAM, N_CRIT, criteria_kernel, settings_vector
+
+
+@pytest.mark.parametrize("k", [3, 5, 8, 20, 100])
+@pytest.mark.parametrize("amp", [0.01, 5000.0])
+def test_sinusoid_at_a_bin_reads_its_amplitude(k, amp):
+    fs = 1000.0
+    f = k * fs / 512
+    t = np.arange(5000) / fs
+    x = 0.09 + amp * np.sin(2 * np.pi * f * t + 0.3)  # with an offset, as the gear walk has
+    _, freqs, A = gw.stft_amplitude(x, fs)
+    assert freqs[k] == pytest.approx(f)
+    assert np.allclose(A[:, k], amp, rtol=1e-3)  # symmetric window: ~4e-5 off exact
+    assert np.all(A[:, 0] < 1e-3 * amp)  # offset removed
+
+
+def test_pair_fft_matches_numpy():
+    rng = np.random.default_rng(1)
+    x = rng.normal(size=3000)
+    _, _, A = gw.stft_amplitude(x)
+    w = np.hamming(512)
+    seg = x[256:768] - x[256:768].mean()
+    ref = 2 * np.abs(np.fft.rfft(seg * w)) / w.sum()
+    ref[0] /= 2
+    ref[-1] /= 2
+    assert np.allclose(A[1], ref, rtol=1e-9, atol=1e-12)
+
+
+def test_criteria_kernel_on_synthetic_series():
+    fs = 1000.0
+    n = 8000
+    t = np.arange(n) / fs
+    kb = 1000
+    # gear walk: a decaying 4 Hz oscillation after brake onset plus a small 20 Hz ripple
+    lam = np.where(t >= 1.0, 0.05 + 0.02 * np.exp(-(t - 1.0)) * np.sin(2 * np.pi * 3.90625 * (t - 1.0))
+                   + 0.001 * np.sin(2 * np.pi * 19.53125 * t), 0.0)
+    Mb = np.where(t >= 1.0, 20000 + 300 * np.sin(2 * np.pi * 11.71875 * t), 0.0)
+    out = np.empty(N_CRIT)
+    criteria_kernel(t, t * 10, lam, np.zeros(n), Mb, n, kb, 1.0 / fs, settings_vector(), out)
+    assert out[C_LAM] == pytest.approx(lam[kb:].max())
+    assert out[C_TLAM] == pytest.approx(t[kb + np.argmax(lam[kb:])])
+    assert out[C_ALHF] == pytest.approx(0.001, rel=2e-2)  # only the 20 Hz ripple is >= 10 Hz
+    assert out[C_AMBHF] == pytest.approx(300, rel=1e-3)
+    assert out[C_ALMAX] > out[C_AL] > 0  # the decay makes later frames smaller
+
+
+def test_baseline_criteria_have_every_key_and_references():
+    c = gw.criteria(gw.simulate())
+    for k in ("x_f", "sigma_max", "lambda_max", "M_b_max", "A_lambda", "A_lambda_hf",
+              "A_Mb_hf", "A_lambda_max", "A_Mb_max"):
+        assert np.isfinite(c[k]) and c[k] > 0
+    assert c["A_lambda"] <= c["A_lambda_max"]
+    assert c["A_lambda_hf"] <= c["A_lambda_max"]
+
+
+def test_bad_criteria_settings():
+    with pytest.raises(ValueError, match="window"):
+        settings_vector({"window": 500})
+    with pytest.raises(ValueError, match="unknown criteria setting 'fmin'"):
+        settings_vector({"fmin": 1.0})

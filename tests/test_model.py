@@ -1,0 +1,123 @@
+"""The equations of motion against an independent Euler-Lagrange derivation."""
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from gearwalk import model
+from gearwalk.parameters import INDEX, pack, resolve
+
+
+def _lagrange_residual(kappa):
+    """Symbolic EL equations of Appendix A; returns a numeric residual function.
+
+    Built from T (A.2), V (A.3), R (A.4), the virtual work (A.6) and the
+    kinematics (A.7)-(A.12), written out here with sympy and independently of
+    gearwalk.model (which is derived by hand in closed form).
+    """
+    t = sp.Symbol("t")
+    names = ["x_f", "z_f", "lam", "th_w", "s", "th_t"]
+    q = [sp.Function(n)(t) for n in names]
+    xf, zf, lam, thw, s, tht = q
+    (l0, l1, l2, M, m1, m2, mw, J1, J2, Jwl, Jw, Jt, ks, cs, kt, Rw, Rh, kl, cl, ktx, ctx,
+     g, f, Mb) = sp.symbols("l0 l1 l2 M m1 m2 mw J1 J2 Jwl Jw Jt ks cs kt Rw Rh kl cl ktx "
+                            "ctx g f Mb")
+    a2 = l0 + l1 - s + l2 / 2
+    aw = l0 + l1 - s + l2
+    x1, z1 = xf - l0 * sp.sin(lam), zf + l0 * sp.cos(lam)
+    x2, z2 = xf - a2 * sp.sin(lam), zf + a2 * sp.cos(lam)
+    xw, zw = xf - aw * sp.sin(lam), zf + aw * sp.cos(lam)
+    d = sp.diff
+    extra = 1 if kappa == 2 else 0  # A.2 as printed adds m l^2 beside each J
+    T = (M * (d(xf, t) ** 2 + d(zf, t) ** 2) / 2
+         + m1 * (d(x1, t) ** 2 + d(z1, t) ** 2) / 2 + (J1 + extra * m1 * l0 ** 2) * d(lam, t) ** 2 / 2
+         + m2 * (d(x2, t) ** 2 + d(z2, t) ** 2) / 2 + (J2 + extra * m2 * a2 ** 2) * d(lam, t) ** 2 / 2
+         + mw * (d(xw, t) ** 2 + d(zw, t) ** 2) / 2 + (Jwl + extra * mw * aw ** 2) * d(lam, t) ** 2 / 2
+         + Jw * d(thw, t) ** 2 / 2 + Jt * d(tht, t) ** 2 / 2)
+    delta = zf - s * sp.cos(lam) + (l0 + l1 + l2) * (sp.cos(lam) - 1)
+    V = (-M * g * zf - m1 * g * z1 - m2 * g * z2 - mw * g * zw + kl * lam ** 2 / 2 + ks * s ** 2 / 2
+         + kt * delta ** 2 / 2 + ktx * Rh ** 2 * (thw - tht) ** 2 / 2)
+    R = cl * d(lam, t) ** 2 / 2 + cs * d(s, t) ** 2 / 2 + ctx * Rh ** 2 * (d(thw, t) - d(tht, t)) ** 2 / 2
+    Rg = Rw - delta
+    L = T - V
+    eqs = []
+    for qi in q:
+        # virtual work A.6: dA = f (-dx_w + R_g dth_t) - M_b dth_t
+        Q = -f * sp.diff(xw, qi) + (f * Rg - Mb if qi is tht else 0)
+        eqs.append(sp.diff(sp.diff(L, d(qi, t)), t) - sp.diff(L, qi) + sp.diff(R, d(qi, t)) - Q)
+    # replace functions by plain symbols
+    qs = sp.symbols("q0:6")
+    vs = sp.symbols("v0:6")
+    accs = sp.symbols("a0:6")
+    rep = {}
+    for i, qi in enumerate(q):
+        rep[d(qi, t, 2)] = accs[i]
+    for i, qi in enumerate(q):
+        rep[d(qi, t)] = vs[i]
+    for i, qi in enumerate(q):
+        rep[qi] = qs[i]
+    eqs = [e.subs(rep) for e in eqs]
+    syms = [l0, l1, l2, M, m1, m2, mw, J1, J2, Jwl, Jw, Jt, ks, cs, kt, Rw, Rh, kl, cl, ktx, ctx,
+            g, f, Mb]
+    return sp.lambdify([qs, vs, accs, syms], eqs, "numpy")
+
+
+@pytest.mark.parametrize("kinetic", ["paper", "consistent"])
+def test_accelerations_satisfy_euler_lagrange(kinetic):
+    params = resolve({"kinetic_energy": kinetic})
+    p = pack(params)
+    resid = _lagrange_residual(2 if kinetic == "paper" else 1)
+    rng = np.random.default_rng(0)
+    names = ["l0", "l1", "l2", "M", "m1", "m2", "m_w", "J1", "J2", "J_wl", "J_w", "J_t",
+             "k_s", "c_s", "k_t", "R_w", "R_h", "k_lambda", "c_lambda", "k_tx", "c_tx", "g"]
+    for _ in range(20):
+        y = np.zeros(12)
+        y[0] = rng.uniform(0, 300)
+        y[2] = rng.uniform(-0.1, 0.1)
+        y[3], y[5] = rng.uniform(0, 50, 2)
+        y[4] = rng.uniform(0.0, 0.2)
+        y[1] = y[4] + rng.uniform(0.01, 0.05)  # tyre in contact
+        y[6] = rng.uniform(5, 77)
+        y[7] = rng.uniform(-0.5, 0.5)
+        y[8] = rng.uniform(-1, 1)
+        y[9] = rng.uniform(10, 200)
+        y[10] = rng.uniform(-0.5, 0.5)
+        y[11] = rng.uniform(10, 200)  # turning: brake torque acts kinetically
+        M_b = rng.uniform(0, 25000)
+        out = np.empty(12)
+        f = model.derivatives(y, p, M_b, out, model.prepare(p))
+        delta = model.tyre_state(y, p)[0]
+        assert delta > 0
+        vals = [params[n] for n in names[:-1]] + [params["g"], f, M_b]
+        r = np.array(resid(y[:6], y[6:], out[6:], vals), dtype=float)
+        # scale: the largest force term in each equation is ~1e5 N
+        assert np.all(np.abs(r) < 1e-6 * 1e5), r
+
+
+def test_mu_curves_and_slope():
+    for D, C, B in [(0.8, 1.5344, 14.0326), (0.4, 2.0192, 8.2098), (0.2, 2.0875, 7.201788)]:
+        s = np.linspace(-1, 1, 2001)
+        mu = np.array([model.mu(x, D, C, B) for x in s])
+        assert abs(mu.max() - D) < 1e-3  # the peak of Eq. 11 is D
+        h = 1e-6
+        for x in (0.05, 0.15, 0.5):
+            num = (model.mu(x + h, D, C, B) - model.mu(x - h, D, C, B)) / (2 * h)
+            assert abs(num - model.dmu_dsigma(x, D, C, B)) < 1e-6
+        assert model.dmu_dsigma(0.0, D, C, B) == pytest.approx(D * C * B)
+        p = pack(resolve())
+        p[INDEX["mu_D"]], p[INDEX["mu_C"]], p[INDEX["mu_B"]] = D, C, B
+        tab = model.prepare(p)
+        for x in np.linspace(-3, 3, 7919):  # the table is exact to 2e-9, and exact outside it
+            assert abs(model.mu_interp(x, tab, p) - model.mu(x, D, C, B)) < 2e-9
+
+
+def test_locked_wheel_does_not_spin_backwards():
+    p = pack(resolve())
+    y = np.zeros(12)
+    y[1] = 0.17
+    y[4] = 0.14
+    y[6] = 30.0
+    out = np.empty(12)
+    model.derivatives(y, p, 25000.0, out, model.prepare(p))  # stuck tyre, brake torque > friction torque
+    assert out[11] == 0.0
+    assert p[INDEX["M_sm"]] > 0

@@ -1,0 +1,179 @@
+"""Integrator and controller: physics checks, convergence, statuses, batches."""
+
+import numpy as np
+import pytest
+
+import gearwalk as gw
+from gearwalk import model
+from gearwalk.parameters import pack, resolve
+
+
+def test_static_equilibrium_without_braking():
+    # no braking before t_brake = 6 s: lambda, s and delta_t settle where springs meet weight
+    r = gw.simulate({"t_brake": 6.0, "t_max": 6.5})
+    df = r.to_frame()
+    p = r.params
+    M_t = p["M"] + p["m1"] + p["m2"] + p["m_w"]
+    m_s = p["m2"] + p["m_w"]
+    end = df[(df.t > 5.0) & (df.t < 5.9)]
+    assert np.allclose(end["delta_t"], M_t * p["g"] / p["k_t"], rtol=2e-3)
+    assert np.allclose(end["s"], (M_t - m_s) * p["g"] / p["k_s"], rtol=2e-3)
+    assert np.all(np.abs(end["lambda"]) < 2e-4)
+    assert np.all(np.abs(end["sigma"]) < 1e-3)  # free rolling
+
+
+def test_energy_is_conserved_without_friction_and_damping():
+    over = {"runway": "frictionless", "c_s": 0.0, "c_lambda": 0.0, "c_tx": 0.0,
+            "t_brake": 3.0, "t_max": 3.5}
+    r = gw.simulate(over)
+    df = r.to_frame()
+    p = pack(r.params)
+    e = []
+    for row in df[df.t < 2.99].itertuples():
+        y = np.zeros(12)
+        y[0], y[1], y[2], y[4] = row.x_f, row.z_f, row.__getattribute__("_6"), row.s
+        y[6], y[7], y[8], y[10] = row.v_f, row.v_z, row.dlambda, row.ds
+        y[9], y[11] = row.omega_w, row.omega_t
+        e.append(model.energy(y, p))
+    e = np.array(e)
+    kinetic = 0.5 * 7301.9 * 77.0**2
+    assert np.ptp(e) / kinetic < 1e-7
+    # and damping does dissipate
+    r2 = gw.simulate({**over, "c_s": 2.9e4})
+    assert r2.to_frame()["z_f"].iloc[2000:2900].std() < df["z_f"].iloc[2000:2900].std()
+
+
+CASES = [(rw, v) for rw in ("dry", "wet", "icy") for v in (0.5, 1.0, 2.0)]
+
+
+@pytest.mark.parametrize("runway,sink", CASES)
+def test_step_halving_changes_xf_and_lambda_max_little(runway, sink):
+    base = {"runway": runway, "sink_speed": sink}
+    a = gw.criteria(gw.simulate(base))
+    b = gw.criteria(gw.simulate({**base, "dt": 5.0e-4, "slip_step_factor": 1.25}))
+    assert a["status"] == "ok" and b["status"] == "ok"
+    assert abs(a["lambda_max"] / b["lambda_max"] - 1) < 5e-3
+    dx = abs(a["x_f"] / b["x_f"] - 1)
+    if runway == "dry":
+        assert dx < 5e-3
+    else:
+        # On wet and icy runways the lock/release skid cycles are chaotic: x_f moves by
+        # about 1 % when v_0 changes by micrometres per second at a fixed step. The
+        # step's effect must not exceed that intrinsic spread (README, "Accuracy").
+        xs = [gw.criteria(gw.simulate({**base, "v_0": 77.0 + d}))["x_f"]
+              for d in (1e-6, 2e-6, 1e-5, 1e-4)]
+        spread = (max(xs + [a["x_f"]]) - min(xs + [a["x_f"]])) / a["x_f"]
+        assert dx < max(5e-3, 2.0 * spread)
+        assert dx < 2e-2
+
+
+def test_wet_skid_cycles_are_chaotic_but_dry_braking_is_not():
+    def spread(rw):
+        xs = [gw.criteria(gw.simulate({"runway": rw, "v_0": 77.0 + d}))["x_f"]
+              for d in (0.0, 2e-6, 1e-5)]
+        return (max(xs) - min(xs)) / xs[0]
+
+    assert spread("dry") < 1e-3
+    assert spread("wet") > 1e-3
+
+
+@pytest.mark.parametrize("runway,sink", CASES)
+def test_runs_stop_ok_and_respect_model_limits(runway, sink):
+    r = gw.simulate({"runway": runway, "sink_speed": sink})
+    assert r.status == "ok"
+    df = r.to_frame()
+    assert df["v_f"].iloc[-1] < 1.0
+    assert (df["omega_t"] >= 0).all()  # a locked wheel never turns backwards
+    p = r.params
+    dp = np.maximum(df["P_b"] - p["P_0"], 0)
+    k1 = p["M_sm"] / (p["P_m"] - p["P_0"])
+    k2 = p["M_sm"] / (p["P_x"] - p["P_0"])
+    # Eqs. 12-14: the torque stays between the rising and falling lines, capped at M_sm
+    assert (df["M_b"] >= np.minimum(k1 * dp, p["M_sm"]) - 1e-6).all()
+    assert (df["M_b"] <= k2 * dp + 1e-6).all()
+    assert (df["M_b"] <= p["M_sm"] + 1e-9).all()
+    assert ((df["P_cmd"] >= 0) & (df["P_cmd"] <= p["P_m"])).all()
+    assert (df.loc[df.t < p["t_brake"] - 1e-9, "P_b"] == 0).all()
+
+
+def test_icy_runway_is_longer_than_dry():
+    xs = [gw.criteria(gw.simulate({"runway": rw}))["x_f"] for rw in ("dry", "wet", "icy")]
+    assert xs[0] < xs[1] < xs[2]
+
+
+def test_no_derivative_kick_at_brake_onset():
+    r = gw.simulate({"K_D": 30.0, "tau_valve": 0.0})
+    df = r.to_frame()
+    p = r.params
+    k = int(round(p["t_brake"] / p["dt_ctrl"]))
+    e = df["sigma_ref"].iloc[k] - df["sigma"].iloc[k]
+    expect = min(max(p["K_p"] * e + p["K_I"] * e * p["dt_ctrl"], 0.0), p["P_m"])
+    assert df["P_cmd"].iloc[k] == pytest.approx(expect)
+
+
+def test_feedforward_target_follows_eq20():
+    r = gw.simulate({"b": 10.0})
+    df = r.to_frame()
+    p = r.params
+    t = df["t"].to_numpy()
+    on = t >= p["t_brake"]
+    expect = p["sigma_m"] * (1 - np.exp(-10.0 * (t[on] - p["t_brake"])))
+    assert np.allclose(df["sigma_ref"].to_numpy()[on], expect)
+    assert gw.criteria(r)["lambda_max"] < gw.criteria(gw.simulate())["lambda_max"]
+
+
+def test_t_max_is_marked_not_cut_silently():
+    r = gw.simulate({"t_max": 3.0})
+    assert r.status == "t_max"
+    assert gw.criteria(r)["status"] == "t_max"
+
+
+def test_divergence_is_a_status_not_a_crash():
+    # a strut far too soft for the braking load folds the gear: lambda > 1 rad
+    r = gw.simulate({"k_lambda": 1.0, "c_lambda": 0.0})
+    assert r.status == "diverged"
+    df = gw.simulate_batch([{"k_lambda": 1.0, "c_lambda": 0.0}, {}])
+    assert list(df["status"]) == ["diverged", "ok"]
+
+
+def test_batch_equals_single_runs_and_is_deterministic():
+    sets = [{}, {"K_p": 500.0}, {"b": 64.0, "K_p": 1056.0, "K_I": 2117.0, "K_D": 6.0},
+            {"runway": "wet", "sink_speed": 2.0}]
+    batch = gw.simulate_batch(sets)
+    again = gw.simulate_batch(sets, threads=1)
+    for i, s in enumerate(sets):
+        single = gw.criteria(gw.simulate(s))
+        for k in ("x_f", "lambda_max", "A_lambda", "A_Mb_hf", "sigma_max"):
+            assert batch[k].iloc[i] == single[k]
+            assert again[k].iloc[i] == single[k]
+
+
+def test_consistent_kinetic_energy_option_changes_the_dynamics():
+    a = gw.criteria(gw.simulate())
+    b = gw.criteria(gw.simulate({"kinetic_energy": "consistent"}))
+    assert a["lambda_max"] != b["lambda_max"]
+
+
+def test_result_frame_has_the_documented_columns():
+    df = gw.simulate({"t_max": 2.0}).to_frame()
+    for c in "t x_f v_f z_f lambda s sigma sigma_ref P_b M_b".split():
+        assert c in df.columns
+    assert np.allclose(np.diff(df["t"]), 1.0e-3)
+    assert df.attrs["units"]["P_b"] == "MPa"
+
+
+@pytest.mark.parametrize("bad,needle", [
+    ({"K_q": 1.0}, "unknown parameter 'K_q'"),
+    ({"K_p": "abc"}, "'K_p': value 'abc' is not a number"),
+    ({"M": -1.0}, "'M': value -1.0 is out of range"),
+    ({"k_t": 0.0}, "'k_t'"),
+    ({"runway": "snow"}, "'runway': value 'snow' is not allowed; allowed: one of 'dry'"),
+    ({"P_m": 8.0}, "P_0 < P_x < P_m"),
+    ({"sigma_m": 1.5}, "'sigma_m'"),
+])
+def test_bad_parameters_raise_clear_errors(bad, needle):
+    with pytest.raises(gw.ParameterError) as exc:
+        resolve(bad)
+    assert needle in str(exc.value)
+    with pytest.raises(gw.ParameterError):
+        gw.simulate_batch([bad])
