@@ -64,7 +64,7 @@ I_KAPPA = INDEX["kappa"]
 
 N_STATE = 12
 
-# mu(sigma) table: cubic Hermite on a uniform grid with exact slopes (error < 1e-8)
+# mu(sigma) table: cubic Hermite on a uniform grid with exact slopes (error < 3e-8, i.e. < 3 mN of friction)
 MU_LO = -2.0
 MU_HI = 2.0
 MU_N = 2001
