@@ -4,6 +4,7 @@ configfile: "config/config.yaml"
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/validation.smk"
+include: "workflow/rules/doe.smk"
 
 
 rule all:
@@ -11,3 +12,4 @@ rule all:
     input:
         rules.validation.output,
         rules.calibrate.output,
+        rules.sensitivity.output,

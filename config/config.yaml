@@ -50,3 +50,27 @@ calibration:
   starts: 3
   maxiter: 120
   seed: 1
+
+# DOE (Section 4): optimal Latin hypercube over nine parameters, per-sample simulations
+doe:
+  n_samples: 500
+  seed: 2024
+  iterations: 1000000 # phi_p annealing moves
+  chunks: 4           # simulation jobs (raise on a cluster)
+  ranges:
+    P_0: [0.0, 2.0]
+    P_x: [8.0, 10.0]
+    K_p: [10.0, 2000.0]
+    K_I: [0.0, 3000.0]
+    K_D: [0.0, 30.0]
+    k_lambda: [1571400.0, 1920600.0] # +-10 % of 1.746e+6
+    c_lambda: [12420.0, 15180.0]
+    k_tx: [1342800.0, 1641200.0]
+    c_tx: [1782.0, 2178.0]
+
+# Regression-based contributions (Table 3)
+sensitivity:
+  model: auto         # linear | quadratic | auto (quadratic when adjusted R^2 gains > 0.01)
+  bootstrap: 500
+  confidence: 0.95
+  seed: 7

@@ -9,3 +9,13 @@ calibration:
   starts: 1
   maxiter: 10
   seed: 1
+doe:
+  n_samples: 40
+  seed: 2024
+  iterations: 20000
+  chunks: 2
+sensitivity:
+  model: linear
+  bootstrap: 50
+  confidence: 0.9
+  seed: 7

@@ -1,5 +1,7 @@
 """The Snakemake workflow end to end on the small config, and its rerun behaviour."""
 
+import contextlib
+import json
 import re
 import shutil
 import subprocess
@@ -8,6 +10,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
@@ -24,12 +27,38 @@ def smk(workdir, *args, check=True):
 
 def planned(workdir, *targets):
     """Rules the dry run would execute: {rule: count}."""
-    r = smk(workdir, "-n", "--quiet", "rules", *targets)
+    r = smk(workdir, *targets, "-n", "--quiet", "rules")
     jobs = {}
     for line in (r.stdout + r.stderr).splitlines():
         m = re.match(r"^\s*(\w+)\s+(\d+)\s*$", line)
         if m and m.group(1) not in ("total", "count"):
             jobs[m.group(1)] = int(m.group(2))
+    return jobs
+
+
+def merge(a, b):
+    out = dict(a)
+    for k, v in b.items():
+        out[k] = merge(a[k], v) if isinstance(v, dict) and isinstance(a.get(k), dict) else v
+    return out
+
+
+@contextlib.contextmanager
+def patched(workdir, patch):
+    """Temporarily deep-merge ``patch`` into the study's test.yaml."""
+    cfg = workdir / "config" / "test.yaml"
+    text = cfg.read_text()
+    cfg.write_text(yaml.safe_dump(merge(yaml.safe_load(text), patch)))
+    try:
+        yield
+    finally:
+        cfg.write_text(text)
+
+
+def jobs_after(workdir, patch):
+    with patched(workdir, patch):
+        jobs = planned(workdir)
+    jobs.pop("all", None)
     return jobs
 
 
@@ -59,22 +88,68 @@ def test_second_run_does_nothing(study):
 
 
 def test_model_change_reruns_dependent_stages(study):
-    cfg = study / "config" / "test.yaml"
-    text = cfg.read_text()
-    try:
-        cfg.write_text(text + "\nmodel:\n  c_tx: 2000.0\n")
-        jobs = planned(study)
-        assert jobs.get("validation") == 1 and jobs.get("calibrate") == 1
-    finally:
-        cfg.write_text(text)
+    jobs = jobs_after(study, {"model": {"c_tx": 2000.0}})
+    assert jobs.get("validation") == 1 and jobs.get("calibrate") == 1
+    assert jobs.get("doe_chunk") == 2 and jobs.get("sensitivity") == 1
+    assert "doe_sample" not in jobs  # the design does not depend on the baseline
 
 
-def test_bad_config_fails_at_start(study, tmp_path):
+def test_doe_outputs(study):
+    res = study / "results"
+    s = pd.read_parquet(res / "doe" / "samples.parquet")
+    r = pd.read_parquet(res / "doe" / "responses.parquet")
+    assert len(s) == 40 and list(r["sample_id"]) == list(range(40))
+    for c in ("x_f", "lambda_max", "A_lambda", "A_lambda_hf", "A_Mb_hf", "sigma_max", "M_b_max",
+              "status", "run_time", "K_p", "k_lambda"):
+        assert c in r.columns
+    from gearwalk.io import read_metadata
+
+    meta = read_metadata(res / "doe" / "responses.parquet")
+    assert meta["units"]["x_f"] == "m" and meta["baseline"]["K_p"] == 105.0 and meta["version"]
+    design = json.loads((res / "doe" / "design.json").read_text())
+    assert design["design"]["min_distance"] > 1.5 * design["random_lhs"]["min_distance"]
+    t3 = pd.read_csv(res / "sensitivity" / "contributions.csv", index_col=0)
+    for c in ("x_f", "lambda_max", "A_lambda", "A_lambda_hf", "A_Mb_hf"):
+        assert abs(t3[c].sum() - 100.0) < 0.05
+        assert (t3[f"{c}_diff"] == (t3[c] - t3[f"{c}_paper"]).round(3)).all() or \
+            ((t3[f"{c}_diff"] - (t3[c] - t3[f"{c}_paper"])).abs() < 2e-3).all()
+    summary = json.loads((res / "sensitivity" / "summary.json").read_text())
+    assert {"our_top5", "same_top5", "spearman_average", "n_left_out"} <= set(summary)
+    assert (res / "sensitivity" / "pareto_of_effects.png").stat().st_size > 10000
+
+
+def test_sampling_range_change_reruns_doe_and_sensitivity_only(study):
+    jobs = jobs_after(study, {"doe": {"ranges": {"K_p": [10.0, 1500.0]}}})
+    jobs.pop("report", None)
+    assert jobs == {"doe_sample": 1, "doe_chunk": 2, "doe": 1, "sensitivity": 1}
+
+
+def test_sensitivity_setting_change_reruns_only_sensitivity(study):
+    jobs = jobs_after(study, {"sensitivity": {"model": "quadratic"}})
+    jobs.pop("report", None)
+    assert jobs == {"sensitivity": 1}
+
+
+def test_targets_run_nothing_unrelated(study):
+    for target, allowed in (("doe", {"doe_sample", "doe_chunk", "doe"}),
+                            ("sensitivity", {"doe_sample", "doe_chunk", "doe", "sensitivity"})):
+        with patched(study, {"doe": {"seed": 99}}):
+            jobs = planned(study, target)
+        assert set(jobs) <= allowed and "doe_chunk" in jobs
+
+
+@pytest.mark.parametrize("patch,needle", [
+    ({"calibration": {"bounds": {"P_m": [30.0, 10.5]}}},
+     "calibration.bounds.P_m: range [30.0, 10.5] is inverted"),
+    ({"doe": {"ranges": {"K_I": [3000.0, 0.0]}}}, "doe.ranges.K_I: range [3000.0, 0.0] is inverted"),
+    ({"doe": {"ranges": {"k_tx": [-1.0, 2.0]}}}, "doe.ranges.k_tx: parameter 'k_tx': value -1.0 is out of range"),
+    ({"doe": {"ranges": {"K_x": [0.0, 2.0]}}}, "doe.ranges.K_x: unknown parameter 'K_x'"),
+])
+def test_bad_config_fails_at_start(study, tmp_path, patch, needle):
     wd = tmp_path / "bad"
     shutil.copytree(study / "config", wd / "config")
-    (wd / "config" / "test.yaml").write_text(
-        (wd / "config" / "test.yaml").read_text().replace("P_m: [10.5, 30.0]", "P_m: [30.0, 10.5]"))
-    r = smk(wd, "-n", check=False)
+    with patched(wd, patch):
+        r = smk(wd, "-n", check=False)
     assert r.returncode != 0
-    assert "calibration.bounds.P_m: range [30.0, 10.5] is inverted" in r.stdout + r.stderr
+    assert needle in r.stdout + r.stderr
     assert not (wd / "results").exists()

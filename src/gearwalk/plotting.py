@@ -111,3 +111,42 @@ def fig6(df, path, t_brake=1.0, settings=None):
     fig.suptitle("Fig. 6: amplitude-frequency content of the baseline (this model)")
     fig.tight_layout()
     _save(fig, path)
+
+
+def pareto_of_effects(res, path):
+    """Pareto-of-effects bars per response (ours with bootstrap CIs, the paper's as dots).
+
+    Parameters
+    ----------
+    res : SensitivityResult
+        From :func:`gearwalk.sensitivity.contributions`.
+    path : path-like
+        PNG to write.
+    """
+    from .paper import table3
+
+    paper = table3()
+    cols = list(res.table.columns)
+    fig, axes = plt.subplots(2, 3, figsize=(14, 8))
+    for ax, col in zip(axes.flat, cols):
+        order = res.table[col].sort_values(ascending=True)
+        y = np.arange(len(order))
+        lo = (order - res.ci_low.loc[order.index, col]).clip(lower=0)
+        hi = (res.ci_high.loc[order.index, col] - order).clip(lower=0)
+        ax.barh(y, order.values, xerr=[lo.values, hi.values], color="tab:blue", alpha=0.8,
+                label="this model (95 % CI)" if col == cols[0] else None)
+        if col in paper.columns:
+            pv = paper.reindex(order.index)[col]
+            ax.plot(pv.values, y, "o", color="tab:red", label="paper" if col == cols[0] else None)
+        ax.set_yticks(y, order.index)
+        ax.set_xlabel("contribution [%]")
+        fit = res.fits.set_index("response")
+        extra = (f" ({fit.loc[col, 'model']}, R2 {fit.loc[col, 'r2']:.2f})"
+                 if col in fit.index else "")
+        ax.set_title(f"{col}{extra}", fontsize=10)
+        ax.grid(alpha=0.3, axis="x")
+    fig.legend(loc="lower center", ncol=2)
+    fig.suptitle(f"Pareto of effects (Table 3); {res.n_used} samples used, "
+                 f"{res.n_left_out} left out")
+    fig.tight_layout(rect=(0, 0.04, 1, 0.96))
+    _save(fig, path)

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import math
 import os
+import time
 from dataclasses import dataclass
 
 import numba
@@ -209,17 +210,26 @@ def _run(p, rec):
     return rows, status, steps
 
 
+@njit(cache=True)
+def _clock():
+    with numba.objmode(t="float64"):
+        t = time.perf_counter()
+    return t
+
+
 @njit(cache=True, parallel=True)
-def _batch(P, settings, n_max, crit, status, steps):
+def _batch(P, settings, n_max, crit, status, steps, run_time):
     n = P.shape[0]
     for i in prange(n):
+        t0 = _clock()
         rec = np.empty((n_max, N_COL))
         rows, st, ns = _run(P[i], rec)
         status[i] = st
         steps[i] = ns
         k_brake = int(round(P[i, I_TB] / P[i, I_DTC]))
         criteria_kernel(rec[:, 0], rec[:, 1], rec[:, 5], rec[:, 9], rec[:, 13], rows,
-                              k_brake, P[i, I_DTC], settings, crit[i])
+                        k_brake, P[i, I_DTC], settings, crit[i])
+        run_time[i] = _clock() - t0
 
 
 @dataclass
@@ -304,22 +314,25 @@ def simulate_batch(overrides_list, base: dict | None = None, settings: dict | No
     -------
     DataFrame
         One row per run: the criteria of :data:`gearwalk.criteria.CRITERIA`,
-        ``status`` and ``steps``. A diverged or unfinished run keeps its row.
+        ``status``, ``steps`` (RK4 steps) and ``run_time`` (wall time of the
+        run and its criteria on its worker thread [s]). A diverged or unfinished run keeps its row.
     """
     rows = [resolve({**(base or {}), **o}) for o in overrides_list]
     if not rows:
-        return pd.DataFrame(columns=[*CRITERIA, "status", "steps"])
+        return pd.DataFrame(columns=[*CRITERIA, "status", "steps", "run_time"])
     P = np.stack([pack(r) for r in rows])
     n_max = max(_n_rows(r) for r in rows)
     crit = np.empty((len(rows), N_CRIT))
     status = np.empty(len(rows), dtype=np.int64)
     steps = np.empty(len(rows), dtype=np.int64)
+    run_time = np.empty(len(rows))
     set_threads(threads if threads else os.environ.get("GEARWALK_THREADS"))
     numba.set_parallel_chunksize(1)  # dynamic: run times vary (icy runs are 4x longer)
-    _batch(P, settings_vector(settings), n_max, crit, status, steps)
+    _batch(P, settings_vector(settings), n_max, crit, status, steps, run_time)
     df = pd.DataFrame(crit, columns=list(CRITERIA))
     df["status"] = [STATUS[s] for s in status]
     df["steps"] = steps
+    df["run_time"] = run_time
     return df
 
 

@@ -31,4 +31,25 @@ properties:
       maxiter: {type: integer, minimum: 1}
       seed: {type: integer, minimum: 0}
     additionalProperties: false
-required: [model, criteria, calibration]
+  doe:
+    type: object
+    properties:
+      n_samples: {type: integer, minimum: 2}
+      seed: {type: integer, minimum: 0}
+      iterations: {type: integer, minimum: 0}
+      chunks: {type: integer, minimum: 1}
+      ranges:
+        type: object
+        additionalProperties: {$ref: "#/definitions/range"}
+    required: [n_samples, seed, iterations, chunks, ranges]
+    additionalProperties: false
+  sensitivity:
+    type: object
+    properties:
+      model: {enum: [auto, linear, quadratic]}
+      bootstrap: {type: integer, minimum: 0}
+      confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      seed: {type: integer, minimum: 0}
+    required: [model, bootstrap, confidence, seed]
+    additionalProperties: false
+required: [model, criteria, calibration, doe, sensitivity]

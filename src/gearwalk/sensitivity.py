@@ -1,0 +1,214 @@
+"""Regression-based percent contributions (ISight-style Pareto of effects), Table 3.
+
+For each response, inputs are scaled to [-1, 1] over their DOE ranges and a
+least-squares response surface is fitted: linear (intercept + 9 terms) or
+quadratic (+ 9 squares + 36 two-factor interactions). With ``model='auto'``
+the quadratic is used when it raises the adjusted R^2 by more than 0.01.
+
+Contribution of a parameter = its pooled share of the absolute coefficients,
+normalised so each response's column sums to 100 %::
+
+    share_i = |b_i| + |b_ii| + 1/2 sum_{j != i} |b_ij|
+
+Squares belong to their parameter; an interaction is split equally between its
+two parameters (ISight lists each term separately; pooling gives one row per
+parameter as Table 3 has). On inputs scaled to [-1, 1], |b| is the change of
+the response across half the range, so shares are comparable within a
+response. Confidence intervals: percentile bootstrap over the samples.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+from scipy.stats import spearmanr
+
+from .paper import TABLE3, TABLE3_RESPONSES, TABLE3_TOP5
+
+__all__ = ["contributions", "SensitivityResult", "compare_with_paper"]
+
+
+def _design_matrix(Z: np.ndarray, quadratic: bool):
+    n, d = Z.shape
+    cols = [np.ones(n)] + [Z[:, i] for i in range(d)]
+    owners = [()] + [(i,) for i in range(d)]
+    if quadratic:
+        for i in range(d):
+            cols.append(Z[:, i] ** 2)
+            owners.append((i, i))
+        for i in range(d):
+            for j in range(i + 1, d):
+                cols.append(Z[:, i] * Z[:, j])
+                owners.append((i, j))
+    return np.column_stack(cols), owners
+
+
+def _fit(A, y):
+    coef, *_ = np.linalg.lstsq(A, y, rcond=None)
+    resid = y - A @ coef
+    ss_res = float(resid @ resid)
+    ss_tot = float(((y - y.mean()) ** 2).sum())
+    r2 = 1.0 - ss_res / ss_tot if ss_tot > 0 else 1.0
+    n, k = A.shape
+    adj = 1.0 - (1.0 - r2) * (n - 1) / max(n - k, 1)
+    return coef, r2, adj
+
+
+def _shares(coef, owners, d):
+    share = np.zeros(d)
+    for c, own in zip(coef, owners):
+        if len(own) == 1:
+            share[own[0]] += abs(c)
+        elif len(own) == 2 and own[0] == own[1]:
+            share[own[0]] += abs(c)
+        elif len(own) == 2:
+            share[own[0]] += 0.5 * abs(c)
+            share[own[1]] += 0.5 * abs(c)
+    tot = share.sum()
+    return 100.0 * share / tot if tot > 0 else share
+
+
+@dataclass
+class SensitivityResult:
+    """Contributions, fits and bootstrap intervals.
+
+    Attributes
+    ----------
+    table : DataFrame
+        Percent contributions, rows parameters, columns responses + ``average``.
+    ci_low, ci_high : DataFrame
+        Bootstrap percentile bounds, same layout (``average`` included).
+    fits : DataFrame
+        Per response: model used, R^2 and adjusted R^2 of both models, samples used.
+    n_used, n_left_out : int
+        Samples with status ``ok``, and those left out.
+    """
+
+    table: pd.DataFrame
+    ci_low: pd.DataFrame
+    ci_high: pd.DataFrame
+    fits: pd.DataFrame
+    n_used: int
+    n_left_out: int
+
+
+def contributions(responses: pd.DataFrame, ranges: dict, outputs=TABLE3_RESPONSES,
+                  model: str = "auto", bootstrap: int = 500, confidence: float = 0.95,
+                  seed: int = 0) -> SensitivityResult:
+    """Percent contributions of the DOE parameters to each response.
+
+    Parameters
+    ----------
+    responses : DataFrame
+        One row per sample: the parameters of ``ranges``, the ``outputs`` and ``status``.
+    ranges : dict
+        ``{parameter: [low, high]}`` of the DOE (for the scaling to [-1, 1]).
+    outputs : sequence of str
+        Responses to analyse.
+    model : {'auto', 'linear', 'quadratic'}
+        Response-surface model.
+    bootstrap : int
+        Bootstrap resamples for the confidence intervals (0: none).
+    confidence : float
+        Level of the intervals.
+    seed : int
+        Seed of the bootstrap.
+
+    Returns
+    -------
+    SensitivityResult
+    """
+    if model not in ("auto", "linear", "quadratic"):
+        raise ValueError(f"sensitivity setting 'model': value {model!r} is not allowed; "
+                         "allowed: 'auto', 'linear', 'quadratic'")
+    names = list(ranges)
+    ok = responses["status"] == "ok"
+    for c in outputs:
+        ok &= np.isfinite(responses[c])
+    df = responses[ok]
+    lo = np.array([ranges[n][0] for n in names], dtype=float)
+    hi = np.array([ranges[n][1] for n in names], dtype=float)
+    Z = 2.0 * (df[names].to_numpy(dtype=float) - lo) / (hi - lo) - 1.0
+    d = len(names)
+    A_lin, own_lin = _design_matrix(Z, False)
+    A_quad, own_quad = _design_matrix(Z, True)
+    table = {}
+    fits = []
+    chosen = {}
+    for out in outputs:
+        y = df[out].to_numpy(dtype=float)
+        c_lin, r2_lin, adj_lin = _fit(A_lin, y)
+        can_quad = len(y) > A_quad.shape[1] + 5
+        if can_quad:
+            c_q, r2_q, adj_q = _fit(A_quad, y)
+        else:
+            c_q, r2_q, adj_q = None, np.nan, np.nan
+        use_quad = model == "quadratic" or (model == "auto" and can_quad and adj_q > adj_lin + 0.01)
+        if model == "quadratic" and not can_quad:
+            raise ValueError(f"quadratic model for {out!r} needs more than "
+                             f"{A_quad.shape[1] + 5} samples with status ok; have {len(y)}")
+        chosen[out] = use_quad
+        coef, owners = (c_q, own_quad) if use_quad else (c_lin, own_lin)
+        table[out] = _shares(coef, owners, d)
+        fits.append({"response": out, "model": "quadratic" if use_quad else "linear",
+                     "r2": r2_q if use_quad else r2_lin, "r2_linear": r2_lin,
+                     "adj_r2_linear": adj_lin, "r2_quadratic": r2_q, "adj_r2_quadratic": adj_q,
+                     "n_used": len(y)})
+    table = pd.DataFrame(table, index=names)
+    table["average"] = table[list(outputs)].mean(axis=1)
+
+    rng = np.random.default_rng(seed)
+    boots = []
+    for _ in range(bootstrap):
+        idx = rng.integers(0, len(df), len(df))
+        cols = {}
+        for out in outputs:
+            y = df[out].to_numpy(dtype=float)[idx]
+            A, owners = (A_quad, own_quad) if chosen[out] else (A_lin, own_lin)
+            coef, *_ = np.linalg.lstsq(A[idx], y, rcond=None)
+            cols[out] = _shares(coef, owners, d)
+        b = pd.DataFrame(cols, index=names)
+        b["average"] = b[list(outputs)].mean(axis=1)
+        boots.append(b.to_numpy())
+    alpha = (1.0 - confidence) / 2.0
+    if boots:
+        B = np.stack(boots)
+        ci_low = pd.DataFrame(np.quantile(B, alpha, axis=0), index=names, columns=table.columns)
+        ci_high = pd.DataFrame(np.quantile(B, 1 - alpha, axis=0), index=names, columns=table.columns)
+    else:
+        ci_low = ci_high = table * np.nan
+    return SensitivityResult(table, ci_low, ci_high, pd.DataFrame(fits), int(ok.sum()),
+                             int((~ok).sum()))
+
+
+def compare_with_paper(res: SensitivityResult) -> tuple[pd.DataFrame, dict]:
+    """Table 3 side by side: ours, the paper's and the difference per response.
+
+    Returns
+    -------
+    wide : DataFrame
+        Rows parameters; for each of the five responses and ``average``:
+        ``<col>`` (ours), ``<col>_paper``, ``<col>_diff`` (ours - paper), in % points.
+    summary : dict
+        Our five most influential parameters (by average), whether they are the
+        paper's five (k_lambda, c_lambda, K_p, K_I, K_D), and the Spearman rank
+        correlation of the average columns.
+    """
+    cols = [*TABLE3_RESPONSES, "average"]
+    paper = pd.DataFrame(TABLE3, index=cols).T
+    params = [p for p in paper.index if p in res.table.index]
+    out = {}
+    for c in cols:
+        out[c] = res.table.loc[params, c]
+        out[f"{c}_paper"] = paper.loc[params, c]
+        out[f"{c}_diff"] = res.table.loc[params, c] - paper.loc[params, c]
+    wide = pd.DataFrame(out)
+    top5 = list(res.table["average"].sort_values(ascending=False).index[:5])
+    rho = spearmanr(res.table.loc[params, "average"], paper.loc[params, "average"])
+    summary = {"our_top5": top5, "paper_top5": list(TABLE3_TOP5),
+               "same_top5": set(top5) == set(TABLE3_TOP5),
+               "top5_overlap": sorted(set(top5) & set(TABLE3_TOP5)),
+               "spearman_average": float(rho.statistic), "spearman_p": float(rho.pvalue)}
+    return wide, summary

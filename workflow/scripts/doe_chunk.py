@@ -1,0 +1,29 @@
+"""One DOE chunk: simulate its block of samples with the baseline for all else."""
+
+import time
+
+import numpy as np
+import pandas as pd
+
+from gearwalk.criteria import CRITERIA_UNITS
+from gearwalk.io import read_parquet, setup_logging, write_parquet
+from gearwalk.parameters import resolve, units
+from gearwalk.simulation import simulate_batch
+
+sm = snakemake  # noqa: F821
+log = setup_logging(sm.log[0])
+chunk = int(sm.wildcards.chunk)
+samples = read_parquet(sm.input.samples)
+block = np.array_split(np.arange(len(samples)), sm.params.chunks)[chunk]
+rows = samples.iloc[block].reset_index(drop=True)
+names = [c for c in rows.columns if c != "sample_id"]
+t0 = time.perf_counter()
+res = simulate_batch(rows[names].to_dict("records"), base=sm.params.model,
+                     settings=sm.params.criteria, threads=sm.threads)
+elapsed = time.perf_counter() - t0
+out = pd.concat([rows, res], axis=1)
+log.info("chunk %d/%d: %d samples in %.2f s, status %s", chunk + 1, sm.params.chunks, len(out),
+         elapsed, out["status"].value_counts().to_dict())
+write_parquet(out, sm.output.chunk, units={**units(), **CRITERIA_UNITS, "run_time": "s"},
+              metadata={"stage": "doe_chunk", "chunk": chunk, "baseline": resolve(sm.params.model),
+                        "criteria_settings": sm.params.criteria, "wall_time_s": elapsed})
