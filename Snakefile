@@ -5,6 +5,8 @@ configfile: "config/config.yaml"
 include: "workflow/rules/common.smk"
 include: "workflow/rules/validation.smk"
 include: "workflow/rules/doe.smk"
+include: "workflow/rules/optimisation.smk"
+include: "workflow/rules/robustness.smk"
 
 
 rule all:
@@ -13,3 +15,6 @@ rule all:
         rules.validation.output,
         rules.calibrate.output,
         rules.sensitivity.output,
+        rules.fig8.output,
+        rules.fig12.output,
+        rules.robustness.output,

@@ -74,3 +74,60 @@ sensitivity:
   bootstrap: 500
   confidence: 0.95
   seed: 7
+
+# Single-objective optimisation (Section 5.1): minimise lambda_max s.t. Eqs. 15-18
+optimisation:
+  references: self    # self: x_f0, A_lambda_max0, A_Mb_max0 from our baseline; paper: 488.4, 0.023, 6600
+  penalty: 10.0       # exact penalty weight on the normalised constraint violations
+  starts: 4           # pattern-search starts: the baseline + 3 seeded LHS points (paper: 1)
+  seed: 11
+  pattern_search:
+    initial_step: 0.25  # in units of each variable's range
+    min_step: 1.0e-3
+    max_evaluations: 400
+  nelder_mead:
+    max_evaluations: 200
+    xatol: 1.0e-3
+    fatol: 1.0e-5
+  cases:
+    structure_feedback:
+      variables:
+        K_p: [10.0, 2000.0]
+        K_I: [0.0, 3000.0]
+        K_D: [0.0, 30.0]
+        k_lambda: [1571400.0, 1920600.0]
+        c_lambda: [12420.0, 15180.0]
+      start: {}
+    feedback:
+      variables:
+        K_p: [10.0, 2000.0]
+        K_I: [0.0, 3000.0]
+        K_D: [0.0, 30.0]
+      start: {}
+    feedforward:
+      variables:
+        K_p: [10.0, 2000.0]
+        K_I: [0.0, 3000.0]
+        K_D: [0.0, 30.0]
+        b: [2.0, 1000.0]
+      start: {b: 1000.0}  # the baseline has a step target; b = 1000 rad/s is nearest to it
+
+# Multi-objective optimisation (Section 5.2): NSGA-II on [x_f, lambda_max] s.t. Eqs. 16-18
+nsga2:
+  variables:
+    K_p: [10.0, 2000.0]
+    K_I: [0.0, 3000.0]
+    K_D: [0.0, 30.0]
+    b: [2.0, 1000.0]
+  pop_size: 80
+  generations: 200
+  seed: 3
+  init_spread: 0.1    # initial population within +-10 % of each range around the feedforward optimum
+  x_f_limit: 1.25     # extra constraint x_f <= 1.25 x_f0 (not in the paper; null: none)
+  t_max: 30.0         # s; a run not stopped by then is infeasible (it is far beyond x_f_limit)
+
+# Robustness (Section 5.1.5): designs x runways x sink speeds
+robustness:
+  runways: [dry, wet, icy]
+  sink_speeds: [0.5, 1.0, 2.0]
+  figure_design: feedforward  # the design of Figs. 9 and 10

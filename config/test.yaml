@@ -19,3 +19,17 @@ sensitivity:
   bootstrap: 50
   confidence: 0.9
   seed: 7
+optimisation:
+  starts: 1
+  pattern_search:
+    initial_step: 0.25
+    min_step: 0.05
+    max_evaluations: 20
+  nelder_mead:
+    max_evaluations: 6
+nsga2:
+  pop_size: 8
+  generations: 3
+robustness:
+  runways: [dry, wet]
+  sink_speeds: [0.5, 2.0]

@@ -81,3 +81,42 @@ def table2(ours: dict) -> pd.DataFrame:
 def table3() -> pd.DataFrame:
     """The paper's Table 3 as a DataFrame (percent; ``average`` column last)."""
     return pd.DataFrame(TABLE3, index=[*TABLE3_RESPONSES, "average"]).T
+
+
+def optimum_table(case: str, variables: dict, criteria: dict, baseline: dict) -> pd.DataFrame:
+    """Tables 4-6 layout for one case: the paper's row and ours.
+
+    Columns: ``source``, ``x_f`` [m], ``x_f_change_pct`` (against the
+    source's own baseline x_f), ``lambda_max`` [rad], ``lambda_improvement_pct``
+    (reduction against the source's baseline lambda_max), then the variables.
+    """
+    p = OPTIMA[case]
+    paper = {"source": f"paper (Table {p['table']})", "x_f": p["x_f"],
+             "x_f_change_pct": 100.0 * (p["x_f"] / TABLE2["x_f"]["model"] - 1.0),
+             "lambda_max": p["lambda_max"], "lambda_improvement_pct": p["improvement"],
+             **{k: float(v) for k, v in p["variables"].items()}}
+    ours = {"source": "this model", "x_f": criteria["x_f"],
+            "x_f_change_pct": 100.0 * (criteria["x_f"] / baseline["x_f"] - 1.0),
+            "lambda_max": criteria["lambda_max"],
+            "lambda_improvement_pct": 100.0 * (1.0 - criteria["lambda_max"] / baseline["lambda_max"]),
+            **variables}
+    return pd.DataFrame([paper, ours])
+
+
+def table7(front: pd.DataFrame, baseline: dict) -> pd.DataFrame:
+    """Table 7 layout: the paper's Pareto set and ours, % changes against each baseline.
+
+    ``lambda_improvement_pct`` and ``x_f_improvement_pct`` are reductions (positive:
+    better than the baseline), as the paper's brackets.
+    """
+    rows = []
+    for K_p, K_I, K_D, b, lam, xf in TABLE7:
+        rows.append({"source": "paper", "K_p": K_p, "K_I": K_I, "K_D": K_D, "b": b,
+                     "lambda_max": lam, "lambda_improvement_pct": 100.0 * (1 - lam / TABLE2["lambda_max"]["model"]),
+                     "x_f": xf, "x_f_improvement_pct": 100.0 * (1 - xf / TABLE2["x_f"]["model"])})
+    for r in front.sort_values("lambda_max", ascending=False).itertuples():
+        rows.append({"source": "this model", "K_p": r.K_p, "K_I": r.K_I, "K_D": r.K_D, "b": r.b,
+                     "lambda_max": r.lambda_max,
+                     "lambda_improvement_pct": 100.0 * (1 - r.lambda_max / baseline["lambda_max"]),
+                     "x_f": r.x_f, "x_f_improvement_pct": 100.0 * (1 - r.x_f / baseline["x_f"])})
+    return pd.DataFrame(rows)

@@ -12,6 +12,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
 
 from .criteria import stft_amplitude  # noqa: E402
 
@@ -150,3 +151,117 @@ def pareto_of_effects(res, path):
                  f"{res.n_left_out} left out")
     fig.tight_layout(rect=(0, 0.04, 1, 0.96))
     _save(fig, path)
+
+
+def _panels(frames: dict, cols, titles, path, suptitle, ncols=2):
+    n = len(cols)
+    nrows = int(np.ceil(n / ncols))
+    fig, ax = plt.subplots(nrows, ncols, figsize=(5.5 * ncols, 3.4 * nrows), sharex=True,
+                           squeeze=False)
+    for a, col, title in zip(ax.flat, cols, titles):
+        for label, df in frames.items():
+            a.plot(df["t"], df[col], lw=0.8, label=label)
+        a.set_title(title, fontsize=10)
+        a.grid(alpha=0.3)
+    for a in ax.flat[n:]:
+        a.set_visible(False)
+    for a in ax[-1]:
+        a.set_xlabel("t [s]")
+    ax.flat[0].legend(fontsize=8)
+    fig.suptitle(suptitle)
+    fig.tight_layout()
+    _save(fig, path)
+
+
+def fig8(series, path):
+    """Fig. 8: slip, gear walk and brake torque of the optima against the baseline.
+
+    ``series`` has a ``design`` column (``baseline`` and the case names).
+    """
+    frames = {d: g for d, g in series.groupby("design", sort=False)}
+    _panels(frames, ["sigma", "lambda", "M_b"],
+            ["(a) slip sigma [-]", "(b) gear-walk angle lambda [rad]", "(c) brake torque M_b [N m]"],
+            path, "Fig. 8: single-objective optima against the baseline (this model)", ncols=3)
+
+
+def fig9(series, path, design="feedforward"):
+    """Fig. 9: one design on each runway (``runway`` column)."""
+    frames = {rw: g for rw, g in series.groupby("runway", sort=False)}
+    _panels(frames, ["x_f", "sigma", "lambda", "M_b"],
+            ["(a) taxiing distance x_f [m]", "(b) slip sigma [-]", "(c) gear walk lambda [rad]",
+             "(d) brake torque M_b [N m]"], path, f"Fig. 9: runway surfaces, {design} design")
+
+
+def fig10(series, path, design="feedforward"):
+    """Fig. 10: one design at each sink speed (``sink_speed`` column)."""
+    frames = {f"{v:g} m/s": g for v, g in series.groupby("sink_speed", sort=False)}
+    _panels(frames, ["lambda", "s", "sigma", "M_b"],
+            ["(a) gear walk lambda [rad]", "(b) shock-absorber stroke s [m]", "(c) slip sigma [-]",
+             "(d) brake torque M_b [N m]"], path, f"Fig. 10: sink speeds, {design} design")
+
+
+def fig12(front, optima: dict, baseline: dict, path):
+    """Fig. 12: the Pareto front, the baseline, the single-objective optima, the paper's set."""
+    from .paper import TABLE7
+
+    fig, ax = plt.subplots(1, 2, figsize=(13, 5))
+    a = ax[0]
+    a.plot(front["x_f"], front["lambda_max"], "o-", ms=4, label=f"NSGA-II front ({len(front)})")
+    a.plot(baseline["x_f"], baseline["lambda_max"], "k*", ms=14, label="baseline")
+    for (case, opt), m in zip(optima.items(), ["s", "^", "D"]):
+        a.plot(opt["criteria"]["x_f"], opt["criteria"]["lambda_max"], m, ms=9, label=case)
+    a.set_xlabel("x_f [m]")
+    a.set_ylabel("lambda_max [rad]")
+    a.set_title("this model", fontsize=10)
+    a.grid(alpha=0.3)
+    a.legend(fontsize=8)
+    b = ax[1]
+    t7 = np.array(TABLE7, dtype=float)
+    b.plot(t7[:, 5], t7[:, 4], "o-", color="tab:red", label="paper, Table 7")
+    b.plot(488.4, 0.074, "k*", ms=14, label="paper baseline")
+    b.set_xlabel("x_f [m]")
+    b.set_ylabel("lambda_max [rad]")
+    b.set_title("the paper", fontsize=10)
+    b.grid(alpha=0.3)
+    b.legend(fontsize=8)
+    fig.suptitle("Fig. 12: Pareto front of lambda_max against x_f")
+    fig.tight_layout()
+    _save(fig, path)
+
+
+def hypervolume_plot(hv, path):
+    """Hypervolume of the feasible front per generation."""
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    ax.plot(hv["generation"], hv["hypervolume"])
+    ax.set_xlabel("generation")
+    ax.set_ylabel("hypervolume (normalised, ref 1.2, 1.2)")
+    ax.grid(alpha=0.3)
+    _save(fig, path)
+
+
+def heatmap(grid, path):
+    """Heat maps of lambda_max and x_f over designs x (runway, sink speed); returns the table."""
+    g = grid.copy()
+    g["condition"] = g["runway"] + " " + g["sink_speed"].map(lambda v: f"{v:g}")
+    lam = g.pivot_table(index="design", columns="condition", values="lambda_max", sort=False)
+    xf = g.pivot_table(index="design", columns="condition", values="x_f", sort=False)
+    st = g.pivot_table(index="design", columns="condition", values="status",
+                       aggfunc=lambda s: ",".join(sorted(set(s))), sort=False)
+    fig, ax = plt.subplots(1, 2, figsize=(2.0 + 1.6 * lam.shape[1], 1.5 + 0.55 * len(lam)))
+    for a, tab, title, fmt in [(ax[0], lam, "lambda_max [rad]", "{:.4f}"), (ax[1], xf, "x_f [m]", "{:.0f}")]:
+        m = a.imshow(tab.to_numpy(dtype=float), aspect="auto", cmap="viridis")
+        a.set_xticks(range(tab.shape[1]), tab.columns, rotation=45, ha="right", fontsize=8)
+        a.set_yticks(range(tab.shape[0]), tab.index, fontsize=8)
+        for i in range(tab.shape[0]):
+            for j in range(tab.shape[1]):
+                txt = fmt.format(tab.iat[i, j])
+                if st.iat[i, j] != "ok":
+                    txt += f"\n{st.iat[i, j]}"
+                a.text(j, i, txt, ha="center", va="center", fontsize=7, color="w")
+        a.set_title(title, fontsize=10)
+        fig.colorbar(m, ax=a)
+    fig.suptitle("Robustness grid: designs x runway and sink speed [m/s]")
+    fig.tight_layout()
+    _save(fig, path)
+    out = pd.concat({"lambda_max": lam, "x_f": xf, "status": st}, axis=1)
+    return out

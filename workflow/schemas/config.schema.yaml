@@ -2,6 +2,16 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: gearwalk study configuration
 type: object
 definitions:
+  case:
+    type: object
+    properties:
+      variables:
+        type: object
+        additionalProperties: {$ref: "#/definitions/range"}
+        minProperties: 1
+      start: {type: object}
+    required: [variables]
+    additionalProperties: false
   range:
     type: array
     items: {type: number}
@@ -52,4 +62,57 @@ properties:
       seed: {type: integer, minimum: 0}
     required: [model, bootstrap, confidence, seed]
     additionalProperties: false
-required: [model, criteria, calibration, doe, sensitivity]
+  optimisation:
+    type: object
+    properties:
+      references: {enum: [self, paper]}
+      penalty: {type: number, exclusiveMinimum: 0}
+      starts: {type: integer, minimum: 1}
+      seed: {type: integer, minimum: 0}
+      pattern_search:
+        type: object
+        properties:
+          initial_step: {type: number, exclusiveMinimum: 0, maximum: 1}
+          min_step: {type: number, exclusiveMinimum: 0}
+          max_evaluations: {type: integer, minimum: 1}
+        additionalProperties: false
+      nelder_mead:
+        type: object
+        properties:
+          max_evaluations: {type: integer, minimum: 0}
+          xatol: {type: number, exclusiveMinimum: 0}
+          fatol: {type: number, exclusiveMinimum: 0}
+        additionalProperties: false
+      cases:
+        type: object
+        properties:
+          structure_feedback: {$ref: "#/definitions/case"}
+          feedback: {$ref: "#/definitions/case"}
+          feedforward: {$ref: "#/definitions/case"}
+        required: [structure_feedback, feedback, feedforward]
+        additionalProperties: false
+    required: [references, penalty, starts, seed, pattern_search, nelder_mead, cases]
+    additionalProperties: false
+  nsga2:
+    type: object
+    properties:
+      variables:
+        type: object
+        additionalProperties: {$ref: "#/definitions/range"}
+      pop_size: {type: integer, minimum: 4}
+      generations: {type: integer, minimum: 1}
+      seed: {type: integer, minimum: 0}
+      init_spread: {type: number, exclusiveMinimum: 0, maximum: 1}
+      x_f_limit: {type: [number, "null"], exclusiveMinimum: 0}
+      t_max: {type: number, exclusiveMinimum: 0}
+    required: [variables, pop_size, generations, seed, init_spread, x_f_limit, t_max]
+    additionalProperties: false
+  robustness:
+    type: object
+    properties:
+      runways: {type: array, items: {type: string}, minItems: 1}
+      sink_speeds: {type: array, items: {type: number}, minItems: 1}
+      figure_design: {enum: [baseline, structure_feedback, feedback, feedforward, pareto]}
+    required: [runways, sink_speeds, figure_design]
+    additionalProperties: false
+required: [model, criteria, calibration, doe, sensitivity, optimisation, nsga2, robustness]

@@ -1,0 +1,269 @@
+"""Single-objective optimisation of Section 5.1 (pattern search, then Nelder-Mead).
+
+Problem (Section 3.3): minimise ``lambda_max`` subject to Eqs. 15-18, written
+as normalised constraints ``g <= 0``::
+
+    g1 = x_f / x_f0 - 1                         (15)
+    g2 = A_lambda / (A_lambda_max0 / 2) - 1     (16)
+    g3 = A_lambda_hf / (A_lambda_max0 / 10) - 1 (17)
+    g4 = A_Mb_hf / (A_Mb_max0 / 10) - 1         (18)
+
+A run that does not end ``ok`` (diverged, or never stopped) is infeasible with
+``g = +inf``. Search: variables scaled to [0, 1] over their bounds; an exact
+penalty ``F = lambda_max / lambda_max0 + rho * sum(max(0, g_i))`` (``rho`` =
+``penalty``, default 10) and ``F = 1e3`` for a failed run. The penalty is exact:
+for ``rho`` above the Lagrange multipliers a constrained minimum is a minimum
+of ``F``. Stage 1 is a generalised pattern search in MATLAB's style: poll the
+2n points ``u +- step e_i`` (evaluated together, in one batch on all cores),
+move to the best improving one and double the step, otherwise halve it; stop
+below ``min_step`` or at the budget. Stage 2 is scipy's Nelder-Mead (bounded)
+from the pattern-search result. The reported optimum is the feasible
+evaluation with the lowest ``lambda_max`` over both stages.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import minimize
+
+from .paper import REFERENCES
+from .simulation import simulate_batch
+
+__all__ = ["Problem", "references_from", "evaluate", "pattern_search", "optimise",
+           "OptimisationResult", "CONSTRAINTS"]
+
+CONSTRAINTS = ("g_x_f", "g_A_lambda", "g_A_lambda_hf", "g_A_Mb_hf")
+FAILED = 1.0e3
+
+
+def references_from(source: str, baseline: dict) -> dict:
+    """Constraint references: ``self`` (our baseline's criteria) or ``paper``.
+
+    Parameters
+    ----------
+    source : {'self', 'paper'}
+        Where the references come from.
+    baseline : dict
+        Our baseline's criteria (``x_f``, ``A_lambda_max``, ``A_Mb_max``,
+        ``lambda_max``).
+
+    Returns
+    -------
+    dict
+        ``x_f0``, ``A_lambda_max0``, ``A_Mb_max0``, ``lambda_max0`` and ``source``.
+    """
+    if source == "paper":
+        ref = dict(REFERENCES)
+    elif source == "self":
+        ref = {"x_f0": baseline["x_f"], "A_lambda_max0": baseline["A_lambda_max"],
+               "A_Mb_max0": baseline["A_Mb_max"]}
+    else:
+        raise ValueError(f"optimisation setting 'references': value {source!r} is not allowed; "
+                         "allowed: 'self', 'paper'")
+    ref["lambda_max0"] = baseline["lambda_max"]
+    ref["source"] = source
+    return ref
+
+
+@dataclass
+class Problem:
+    """Variables with bounds, the baseline model, references and criteria settings."""
+
+    variables: dict
+    base: dict
+    references: dict
+    settings: dict | None = None
+    threads: int | None = None
+    penalty: float = 10.0
+    records: list = field(default_factory=list)
+
+    @property
+    def names(self):
+        return list(self.variables)
+
+    def to_physical(self, U):
+        lo = np.array([self.variables[n][0] for n in self.names], dtype=float)
+        hi = np.array([self.variables[n][1] for n in self.names], dtype=float)
+        return lo + np.clip(np.atleast_2d(U), 0.0, 1.0) * (hi - lo)
+
+    def to_unit(self, x: dict):
+        return np.array([(x[n] - self.variables[n][0]) / (self.variables[n][1] - self.variables[n][0])
+                         for n in self.names])
+
+
+def constraint_values(df: pd.DataFrame, ref: dict) -> np.ndarray:
+    """Normalised constraints ``g`` (n x 4) of Eqs. 15-18; ``+inf`` for failed runs."""
+    G = np.column_stack([
+        df["x_f"] / ref["x_f0"] - 1.0,
+        df["A_lambda"] / (0.5 * ref["A_lambda_max0"]) - 1.0,
+        df["A_lambda_hf"] / (0.1 * ref["A_lambda_max0"]) - 1.0,
+        df["A_Mb_hf"] / (0.1 * ref["A_Mb_max0"]) - 1.0,
+    ])
+    G[(df["status"] != "ok").to_numpy()] = np.inf
+    return G
+
+
+def evaluate(problem: Problem, U, stage: str) -> pd.DataFrame:
+    """Simulate unit-cube points ``U`` and record them (variables, criteria, g, F)."""
+    X = problem.to_physical(U)
+    over = [dict(zip(problem.names, map(float, x))) for x in X]
+    df = simulate_batch(over, base=problem.base, settings=problem.settings,
+                        threads=problem.threads)
+    G = constraint_values(df, problem.references)
+    viol = np.maximum(G, 0.0).sum(axis=1)
+    F = df["lambda_max"].to_numpy() / problem.references["lambda_max0"] + problem.penalty * viol
+    F[~np.isfinite(F)] = FAILED
+    rec = pd.concat([pd.DataFrame(X, columns=problem.names), df], axis=1)
+    for i, c in enumerate(CONSTRAINTS):
+        rec[c] = G[:, i]
+    rec["feasible"] = np.all(G <= 0.0, axis=1)
+    rec["penalised"] = F
+    rec["stage"] = stage
+    rec["evaluation"] = np.arange(len(rec)) + sum(len(r) for r in problem.records)
+    problem.records.append(rec)
+    return rec
+
+
+def pattern_search(problem: Problem, u0, initial_step=0.125, min_step=1.0e-3,
+                   max_evaluations=400, log=None):
+    """Generalised pattern search with a complete, batched 2n-point poll.
+
+    Returns
+    -------
+    u, F, step : ndarray, float, float
+        Best point (unit cube), its penalised objective, and the final step.
+    """
+    n = len(u0)
+    u = np.clip(np.asarray(u0, dtype=float), 0.0, 1.0)
+    F = float(evaluate(problem, u[None, :], "pattern_search")["penalised"].iloc[0])
+    evals = 1
+    step = initial_step
+    it = 0
+    while step >= min_step and evals < max_evaluations:
+        it += 1
+        poll = []
+        for i in range(n):
+            for sgn in (1.0, -1.0):
+                v = u.copy()
+                v[i] = np.clip(v[i] + sgn * step, 0.0, 1.0)
+                if v[i] != u[i]:
+                    poll.append(v)
+        if not poll:
+            step *= 0.5
+            continue
+        poll = np.array(poll[: max(1, max_evaluations - evals)])
+        Fp = evaluate(problem, poll, "pattern_search")["penalised"].to_numpy()
+        evals += len(poll)
+        j = int(np.argmin(Fp))
+        if Fp[j] < F - 1.0e-12:
+            u, F = poll[j], float(Fp[j])
+            step = min(2.0 * step, 0.5)
+        else:
+            step *= 0.5
+        if log and it % 5 == 0:
+            log.info("pattern search: iteration %d, %d evaluations, step %.4g, F %.5f", it, evals,
+                     step, F)
+    return u, F, step
+
+
+@dataclass
+class OptimisationResult:
+    """Outcome of :func:`optimise`.
+
+    Attributes
+    ----------
+    variables : dict
+        Optimal variable values (physical units).
+    criteria : dict
+        Criteria at the optimum, with ``status``.
+    feasible : bool
+        Whether the optimum satisfies Eqs. 15-18.
+    references : dict
+        Constraint references used.
+    history : DataFrame
+        Every evaluation, with its ``stage``.
+    """
+
+    variables: dict
+    criteria: dict
+    feasible: bool
+    references: dict
+    history: pd.DataFrame
+
+
+def optimise(problem: Problem, start: dict, pattern: dict | None = None,
+             nelder_mead: dict | None = None, starts: int = 1, seed: int = 0,
+             log=None) -> OptimisationResult:
+    """Pattern search then Nelder-Mead from ``start`` (physical values).
+
+    With ``starts > 1`` the pattern search also runs from ``starts - 1``
+    seeded Latin-hypercube points (beyond the paper, which started once, from
+    the baseline: the problem is multimodal), and Nelder-Mead refines the best
+    pattern-search result.
+
+    Parameters
+    ----------
+    problem : Problem
+        Variables, baseline and references.
+    start : dict
+        Start values of every variable.
+    starts : int
+        Pattern-search starts: the given one plus ``starts - 1`` LHS points.
+    seed : int
+        Seed of the extra starts.
+    pattern : dict, optional
+        ``initial_step``, ``min_step``, ``max_evaluations`` of the pattern search.
+    nelder_mead : dict, optional
+        ``max_evaluations``, ``xatol``, ``fatol`` of Nelder-Mead.
+    log : logging.Logger, optional
+        Progress messages.
+
+    Returns
+    -------
+    OptimisationResult
+    """
+    pattern = {"initial_step": 0.125, "min_step": 1.0e-3, "max_evaluations": 400,
+               **(pattern or {})}
+    nm = {"max_evaluations": 200, "xatol": 1.0e-3, "fatol": 1.0e-5, **(nelder_mead or {})}
+    points = [problem.to_unit(start)]
+    if starts > 1:
+        from scipy.stats import qmc
+
+        points += list(qmc.LatinHypercube(d=len(points[0]), seed=seed).random(starts - 1))
+    best_ps = None
+    for k, u0 in enumerate(points):
+        u, F, step = pattern_search(problem, u0, log=log, **pattern)
+        if log:
+            log.info("pattern search %d/%d done: F %.5f, step %.4g, %d evaluations so far", k + 1,
+                     len(points), F, step, sum(len(r) for r in problem.records))
+        if best_ps is None or F < best_ps[1]:
+            best_ps = (u, F, step)
+    u, F, step = best_ps
+    if nm["max_evaluations"] > 0:
+        size = max(2.0 * step, 0.02)
+        simplex = np.vstack([u] + [np.clip(u + size * e, 0, 1) if u[i] + size <= 1 else
+                                   np.clip(u - size * e, 0, 1)
+                                   for i, e in enumerate(np.eye(len(u)))])
+
+        def fun(v):
+            return float(evaluate(problem, v[None, :], "nelder_mead")["penalised"].iloc[0])
+
+        minimize(fun, u, method="Nelder-Mead", bounds=[(0.0, 1.0)] * len(u),
+                 options={"maxfev": int(nm["max_evaluations"]), "xatol": nm["xatol"],
+                          "fatol": nm["fatol"], "initial_simplex": simplex})
+    hist = pd.concat(problem.records, ignore_index=True)
+    feas = hist[hist["feasible"]]
+    best = (feas.loc[feas["lambda_max"].idxmin()] if len(feas)
+            else hist.loc[hist["penalised"].idxmin()])
+    from .criteria import CRITERIA
+
+    variables = {n: float(best[n]) for n in problem.names}
+    crit = {k: float(best[k]) for k in CRITERIA}
+    crit["status"] = best["status"]
+    if log:
+        log.info("optimum: %s, lambda_max %.5f, x_f %.2f, feasible %s (%d evaluations)",
+                 variables, crit["lambda_max"], crit["x_f"], bool(len(feas)), len(hist))
+    return OptimisationResult(variables, crit, bool(len(feas)), dict(problem.references), hist)

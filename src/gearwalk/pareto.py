@@ -1,0 +1,214 @@
+"""Multi-objective optimisation of Section 5.2: NSGA-II on [x_f, lambda_max].
+
+pymoo's NSGA-II minimises ``[x_f, lambda_max]`` subject to Eqs. 16-18 (the
+normalised ``g_A_lambda``, ``g_A_lambda_hf``, ``g_A_Mb_hf`` of
+:mod:`gearwalk.optimisation`); a failed run gets objectives and constraints of
+``1e3`` (infeasible, dominated). Each generation is simulated as one batch on
+all cores. The initial population is drawn uniformly within ``init_spread``
+(a fraction of each range) around the feedforward optimum, as the paper started
+near its Section 5.1.3 result.
+
+Resumable: after every generation the algorithm (with numpy's global random
+state and the evaluations so far) is pickled to ``checkpoint``, stamped with a
+hash of the settings. A restarted run with the same settings continues from it
+and ends with the same front as an uninterrupted run; other settings start
+afresh. Hypervolume per generation: of the feasible non-dominated set, in
+objectives normalised by the baseline's ``x_f0`` and ``lambda_max0``, against
+the reference point ``(1.2, 1.2)``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import pickle
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from pymoo.algorithms.moo.nsga2 import NSGA2
+from pymoo.core.problem import Problem as PymooProblem
+from pymoo.indicators.hv import HV
+
+from .optimisation import FAILED, Problem, evaluate
+
+__all__ = ["run_nsga2", "ParetoResult"]
+
+HV_REF = (1.2, 1.2)
+
+
+class _Moo(PymooProblem):
+    def __init__(self, problem: Problem, log=None, n_gen=0, x_f_limit=None):
+        super().__init__(n_var=len(problem.names), n_obj=2,
+                         n_ieq_constr=3 if x_f_limit is None else 4, xl=0.0, xu=1.0)
+        self.problem = problem
+        self.x_f_limit = x_f_limit
+        self.log = log
+        self.n_gen = n_gen
+        self.calls = 0
+
+    def _evaluate(self, x, out, *args, **kwargs):
+        self.calls += 1
+        rec = evaluate(self.problem, x, f"generation {self.calls}")
+        ok = (rec["status"] == "ok").to_numpy()
+        F = np.column_stack([rec["x_f"], rec["lambda_max"]]).astype(float)
+        G = rec[["g_A_lambda", "g_A_lambda_hf", "g_A_Mb_hf"]].to_numpy(dtype=float)
+        if self.x_f_limit is not None:
+            lim = self.x_f_limit * self.problem.references["x_f0"]
+            G = np.column_stack([G, rec["x_f"].to_numpy(dtype=float) / lim - 1.0])
+        F[~ok] = FAILED
+        G[~ok] = FAILED
+        out["F"] = F
+        out["G"] = G
+        if self.log and (self.calls % 10 == 0 or self.calls == 1):
+            self.log.info("NSGA-II: generation %d of %d evaluated (%d runs, %d feasible)",
+                          self.calls, self.n_gen, len(rec), int(rec["feasible"].sum()))
+
+    def __getstate__(self):  # the logger is not pickled
+        d = dict(self.__dict__)
+        d["log"] = None
+        return d
+
+
+@dataclass
+class ParetoResult:
+    """Outcome of :func:`run_nsga2`.
+
+    Attributes
+    ----------
+    front : DataFrame
+        Feasible non-dominated solutions (variables and all criteria), by ``x_f``.
+    evaluations : DataFrame
+        Every evaluation with its generation.
+    hypervolume : DataFrame
+        ``generation``, ``hypervolume``, ``n_front`` per generation.
+    resumed_from : int
+        Generation the run resumed from (0: fresh start).
+    """
+
+    front: pd.DataFrame
+    evaluations: pd.DataFrame
+    hypervolume: pd.DataFrame
+    resumed_from: int
+
+
+def _hash(obj) -> str:
+    return hashlib.sha1(json.dumps(obj, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def _hv(opt, refs):
+    if opt is None or len(opt) == 0:
+        return 0.0, 0
+    F = opt.get("F")
+    G = opt.get("G")
+    feas = np.all(G <= 0.0, axis=1)
+    F = F[feas]
+    if len(F) == 0:
+        return 0.0, 0
+    Fn = F / np.array([refs["x_f0"], refs["lambda_max0"]])
+    return float(HV(ref_point=np.array(HV_REF))(Fn)), int(len(F))
+
+
+def run_nsga2(problem: Problem, center: dict, pop_size: int = 80, generations: int = 200,
+              seed: int = 1, init_spread: float = 0.1, x_f_limit: float | None = None,
+              checkpoint=None, stop_after=None, log=None) -> ParetoResult:
+    """NSGA-II on ``[x_f, lambda_max]`` with Eqs. 16-18 as constraints.
+
+    Parameters
+    ----------
+    problem : Problem
+        Variables (bounds), baseline, references.
+    center : dict
+        Point the initial population is drawn around (the feedforward optimum).
+    pop_size, generations, seed : int
+        NSGA-II settings.
+    init_spread : float
+        Half-width of the initial box around ``center``, as a fraction of each range.
+    x_f_limit : float, optional
+        Extra constraint ``x_f <= x_f_limit * x_f0`` (a runway length; not in
+        the paper, whose Eq. 19 has only Eqs. 16-18). ``None``: none.
+    checkpoint : path-like, optional
+        File to checkpoint every generation to and resume from.
+    stop_after : int, optional
+        Stop (raise ``KeyboardInterrupt``) after this generation: for testing resumption.
+    log : logging.Logger, optional
+        Progress messages.
+
+    Returns
+    -------
+    ParetoResult
+    """
+    settings = {"variables": problem.variables, "base": problem.base, "refs": problem.references,
+                "criteria": problem.settings, "penalty": problem.penalty, "center": center,
+                "pop_size": pop_size, "generations": generations, "seed": seed,
+                "init_spread": init_spread, "x_f_limit": x_f_limit}
+    stamp = _hash(settings)
+    ckpt = Path(checkpoint) if checkpoint else None
+    state = None
+    if ckpt and ckpt.exists():
+        try:
+            with open(ckpt, "rb") as fh:
+                state = pickle.load(fh)
+            if state.get("stamp") != stamp:
+                if log:
+                    log.info("checkpoint %s is for other settings: starting afresh", ckpt)
+                state = None
+        except Exception as exc:  # a torn or foreign file: start afresh
+            if log:
+                log.info("checkpoint %s unreadable (%s): starting afresh", ckpt, exc)
+            state = None
+    hv_rows = []
+    if state is None:
+        rng = np.random.default_rng(seed)
+        c = problem.to_unit(center)
+        X0 = np.clip(c + init_spread * (2.0 * rng.random((pop_size, len(c))) - 1.0), 0.0, 1.0)
+        X0[0] = np.clip(c, 0.0, 1.0)
+        algorithm = NSGA2(pop_size=pop_size, sampling=X0, eliminate_duplicates=True)
+        algorithm.setup(_Moo(problem, log, generations, x_f_limit),
+                        termination=("n_gen", generations),
+                        seed=seed, verbose=False)
+        resumed = 0
+    else:
+        algorithm = state["algorithm"]
+        np.random.set_state(state["np_random"])
+        problem.records[:] = state["records"]
+        algorithm.problem.problem = problem
+        algorithm.problem.log = log
+        hv_rows = state["hv"]
+        resumed = len(hv_rows)
+        if log:
+            log.info("resuming NSGA-II from generation %d of %d", resumed, generations)
+    while algorithm.has_next():
+        algorithm.next()
+        gen = len(hv_rows) + 1
+        hv, nf = _hv(algorithm.opt, problem.references)
+        hv_rows.append({"generation": gen, "hypervolume": hv, "n_front": nf})
+        if ckpt:
+            tmp = ckpt.with_name(f".{ckpt.name}.tmp{os.getpid()}")
+            ckpt.parent.mkdir(parents=True, exist_ok=True)
+            with open(tmp, "wb") as fh:
+                pickle.dump({"stamp": stamp, "algorithm": algorithm, "np_random": np.random.get_state(),
+                             "records": problem.records, "hv": hv_rows}, fh)
+            os.replace(tmp, ckpt)
+        if stop_after is not None and gen >= stop_after:
+            raise KeyboardInterrupt(f"stopped after generation {gen} (stop_after)")
+    evals = pd.concat(problem.records, ignore_index=True)
+    opt = algorithm.opt
+    front = pd.DataFrame(columns=evals.columns)
+    if opt is not None and len(opt):
+        U = opt.get("X")
+        feas = np.all(opt.get("G") <= 0.0, axis=1)
+        X = problem.to_physical(U[feas])
+        rows = []
+        for x in X:
+            match = np.all(np.isclose(evals[problem.names].to_numpy(dtype=float), x, rtol=0,
+                                      atol=1e-12), axis=1)
+            rows.append(evals[match].iloc[-1])
+        if rows:
+            front = pd.DataFrame(rows).drop_duplicates(subset=problem.names)
+            front = front.sort_values("x_f").reset_index(drop=True)
+    if ckpt and ckpt.exists():
+        ckpt.unlink()
+    return ParetoResult(front, evals, pd.DataFrame(hv_rows), resumed)

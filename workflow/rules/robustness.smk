@@ -1,0 +1,33 @@
+ROB = plain(config["robustness"])
+
+
+rule robustness:
+    input:
+        optima=expand(f"{RESULTS}/optimisation/{{case}}/optimum.json", case=CASES),
+        front=rules.nsga2.output.front,
+        baseline=BASELINE_CRITERIA,
+    output:
+        grid=f"{RESULTS}/robustness/grid.parquet",
+        series=f"{RESULTS}/robustness/series.parquet",
+        heatmap_csv=f"{RESULTS}/robustness/heatmap.csv",
+        heatmap=f"{RESULTS}/robustness/heatmap.png",
+        fig9=f"{RESULTS}/robustness/fig9.png",
+        fig10=f"{RESULTS}/robustness/fig10.png",
+    params:
+        robustness=ROB,
+        cases=CASES,
+        references=OPT["references"],
+        model=MODEL,
+        criteria=CRITERIA,
+    threads: workflow.cores
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    log:
+        f"{RESULTS}/logs/robustness.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/robustness.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/robustness.py"

@@ -1,0 +1,14 @@
+"""Fig. 12 (Pareto front with the baseline and the single-objective optima) and the HV history."""
+
+import pandas as pd
+
+from gearwalk.io import read_json, read_parquet, setup_logging
+from gearwalk.plotting import fig12, hypervolume_plot
+
+sm = snakemake  # noqa: F821
+log = setup_logging(sm.log[0])
+front = read_parquet(sm.input.front)
+optima = {c: read_json(p) for c, p in zip(sm.params.cases, sm.input.optima)}
+baseline = read_json(sm.input.baseline)["criteria"]
+fig12(front, optima, baseline, sm.output.figure)
+hypervolume_plot(pd.read_csv(sm.input.hypervolume), sm.output.hypervolume)
