@@ -2,11 +2,15 @@
 configfile: "config/config.yaml"
 
 
+report: "workflow/report/workflow.rst"
+
+
 include: "workflow/rules/common.smk"
 include: "workflow/rules/validation.smk"
 include: "workflow/rules/doe.smk"
 include: "workflow/rules/optimisation.smk"
 include: "workflow/rules/robustness.smk"
+include: "workflow/rules/report.smk"
 
 
 rule all:
@@ -18,3 +22,4 @@ rule all:
         rules.fig8.output,
         rules.fig12.output,
         rules.robustness.output,
+        rules.report.output,

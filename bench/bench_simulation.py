@@ -38,22 +38,36 @@ def main():
     params = resolve()
     p = pack(params)
     rec = np.empty((_n_rows(params), N_COL))
-    kern, full = [], []
-    for _ in range(reps):
-        t = time.perf_counter()
-        rows, st, steps = _run(p, rec)
-        kern.append(time.perf_counter() - t)
+    cpus = sorted(os.sched_getaffinity(0))
+    per_cpu = {}
+    for cpu in cpus:  # the kernel alone, pinned to each core in turn, into one reused buffer
+        os.sched_setaffinity(0, {cpu})
+        ts = []
+        for _ in range(reps):
+            t = time.perf_counter()
+            rows, st, steps = _run(p, rec)
+            ts.append(time.perf_counter() - t)
+        per_cpu[cpu] = ts
+    os.sched_setaffinity(0, set(cpus))
+    full = []
+    for _ in range(reps):  # the public call: validation, a fresh buffer, a copy of the rows
         t = time.perf_counter()
         r = gw.simulate()
         full.append(time.perf_counter() - t)
+    kern = [t for ts in per_cpu.values() for t in ts]
     med = statistics.median(kern)
     sim_t = r.series[-1, 0]
     print(f"\nbaseline run: {sim_t:.2f} s simulated, {steps} RK4 steps, {rows} controller periods")
-    print(f"  median of {reps} runs; this VM shows +-20 % run-to-run timing noise")
-    print(f"  kernel median {1e3 * med:.2f} ms (min {1e3 * min(kern):.2f}); "
-          f"simulate() median {1e3 * statistics.median(full):.2f} ms")
-    print(f"  target 10 ms: ratio {med / 0.010:.2f} of target; "
-          f"{sim_t / med:.0f}x faster than real time; {1e9 * med / steps / 4:.0f} ns per RHS call")
+    print(f"  {reps} runs per core; the cores of this VM differ in speed, so each is shown")
+    for cpu, ts in per_cpu.items():
+        m = statistics.median(ts)
+        print(f"  kernel pinned to cpu {cpu}: median {1e3 * m:.2f} ms (min {1e3 * min(ts):.2f}), "
+              f"ratio to the 10 ms target {m / 0.010:.2f}")
+    print(f"  all cores: median {1e3 * med:.2f} ms; simulate() median "
+          f"{1e3 * statistics.median(full):.2f} ms")
+    best = min(statistics.median(ts) for ts in per_cpu.values())
+    print(f"  fastest core: {sim_t / best:.0f}x faster than real time; "
+          f"{1e9 * best / steps / 4:.0f} ns per RHS call")
 
     # 2. batch throughput, 1 core vs all cores (DOE-like spread of parameters)
     rng = np.random.default_rng(0)
@@ -73,20 +87,23 @@ def main():
     # 3. accuracy: step halved (dt and slip_step_factor), every runway and sink speed
     print("\naccuracy: change when the step is halved (dt 1e-3 -> 5e-4, slip factor 2.5 -> 1.25)")
     print(f"  {'runway':6} {'sink':>4} {'x_f [m]':>9} {'dx_f %':>8} {'lambda_max':>10} {'dlam %':>8}"
-          f" {'x_f spread %':>12}")
+          f" {'x_f spread %':>12} {'lam spread %':>10}")
     for rw in ("dry", "wet", "icy"):
         for sink in (0.5, 1.0, 2.0):
             a = gw.criteria(gw.simulate({"runway": rw, "sink_speed": sink}))
             b = gw.criteria(gw.simulate({"runway": rw, "sink_speed": sink, "dt": 5.0e-4,
                                          "slip_step_factor": 1.25}))
-            xs = [gw.criteria(gw.simulate({"runway": rw, "sink_speed": sink,
-                                           "v_0": 77.0 + d}))["x_f"] for d in (0, 2e-6, 1e-5)]
+            cs = [gw.criteria(gw.simulate({"runway": rw, "sink_speed": sink, "v_0": 77.0 + d}))
+                  for d in (0, 2e-6, 1e-5, 1e-4)]
+            xs = [c["x_f"] for c in cs]
+            ls = [c["lambda_max"] for c in cs]
             spread = 100 * (max(xs) - min(xs)) / xs[0]
+            lspread = 100 * (max(ls) - min(ls)) / ls[0]
             print(f"  {rw:6} {sink:4.1f} {a['x_f']:9.2f} {100 * (a['x_f'] / b['x_f'] - 1):+8.3f} "
                   f"{a['lambda_max']:10.5f} {100 * (a['lambda_max'] / b['lambda_max'] - 1):+8.4f}"
-                  f" {spread:12.3f}")
-    print("  (x_f spread: change of x_f when v_0 moves by 2e-6 and 1e-5 m/s at a fixed step;"
-          " chaotic skid cycles on wet and icy runways)")
+                  f" {spread:12.3f} {lspread:10.3f}")
+    print("  (spread: range of x_f and lambda_max when v_0 moves by 2e-6, 1e-5, 1e-4 m/s at a"
+          " fixed step: the chaotic skid cycles on wet and icy runways)")
 
 
 if __name__ == "__main__":

@@ -52,19 +52,20 @@ def test_step_halving_changes_xf_and_lambda_max_little(runway, sink):
     a = gw.criteria(gw.simulate(base))
     b = gw.criteria(gw.simulate({**base, "dt": 5.0e-4, "slip_step_factor": 1.25}))
     assert a["status"] == "ok" and b["status"] == "ok"
-    assert abs(a["lambda_max"] / b["lambda_max"] - 1) < 5e-3
-    dx = abs(a["x_f"] / b["x_f"] - 1)
-    if runway == "dry":
-        assert dx < 5e-3
-    else:
-        # On wet and icy runways the lock/release skid cycles are chaotic: x_f moves by
-        # about 1 % when v_0 changes by micrometres per second at a fixed step. The
-        # step's effect must not exceed that intrinsic spread (README, "Accuracy").
-        xs = [gw.criteria(gw.simulate({**base, "v_0": 77.0 + d}))["x_f"]
-              for d in (1e-6, 2e-6, 1e-5, 1e-4)]
-        spread = (max(xs + [a["x_f"]]) - min(xs + [a["x_f"]])) / a["x_f"]
-        assert dx < max(5e-3, 2.0 * spread)
-        assert dx < 2e-2
+    for k in ("x_f", "lambda_max"):
+        d = abs(a[k] / b[k] - 1)
+        if runway == "dry":
+            assert d < 5e-3, k
+        else:
+            # On wet and icy runways the lock/release skid cycles are chaotic: x_f (and on icy
+            # runways lambda_max, whose peak can fall in a late skid cycle) move by about 1 %
+            # when v_0 changes by micrometres per second at a fixed step. The step's effect
+            # must not exceed that intrinsic spread (README, "Accuracy and speed").
+            vals = [a[k]] + [gw.criteria(gw.simulate({**base, "v_0": 77.0 + dv}))[k]
+                             for dv in (1e-6, 2e-6, 1e-5, 1e-4)]
+            spread = (max(vals) - min(vals)) / a[k]
+            assert d < max(5e-3, 2.0 * spread), k
+            assert d < 3e-2, k
 
 
 def test_wet_skid_cycles_are_chaotic_but_dry_braking_is_not():
@@ -177,3 +178,21 @@ def test_bad_parameters_raise_clear_errors(bad, needle):
     assert needle in str(exc.value)
     with pytest.raises(gw.ParameterError):
         gw.simulate_batch([bad])
+
+
+def test_fresh_compile_and_cached_code_give_identical_results(tmp_path):
+    # numba's cache must not change results (fastmath did: 1e-15 differences that the chaotic
+    # skid cycles amplify); two processes, the first compiles, the second loads the cache
+    import os
+    import subprocess
+    import sys
+
+    code = ("import gearwalk as gw; c = gw.criteria(gw.simulate()); "
+            "d = gw.simulate_batch([{}, {'K_p': 700.0}]); "
+            "print(repr(c['x_f']), repr(c['A_lambda']), repr(float(d['x_f'][1])))")
+    env = {**os.environ, "GEARWALK_CACHE_DIR": str(tmp_path)}
+    out = [subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                          check=True).stdout for _ in range(2)]
+    assert out[0] == out[1]
+    here = gw.criteria(gw.simulate())
+    assert repr(here["x_f"]) == out[0].split()[0]

@@ -138,6 +138,46 @@ def test_targets_run_nothing_unrelated(study):
         assert set(jobs) <= allowed and "doe_chunk" in jobs
 
 
+def test_optimisation_outputs(study):
+    res = study / "results"
+    for case in ("structure_feedback", "feedback", "feedforward"):
+        opt = json.loads((res / "optimisation" / case / "optimum.json").read_text())
+        assert {"variables", "criteria", "feasible", "references"} <= set(opt)
+        assert opt["references"]["source"] == "self"
+        h = pd.read_parquet(res / "optimisation" / case / "history.parquet")
+        assert {"stage", "feasible", "lambda_max", "g_x_f"} <= set(h.columns)
+        t = pd.read_csv(res / "optimisation" / case / "table.csv")
+        assert list(t["source"].str[:5]) == ["paper", "this "]
+    front = pd.read_parquet(res / "pareto" / "front.parquet")
+    assert {"K_p", "K_I", "K_D", "b", "x_f", "lambda_max", "A_Mb_hf"} <= set(front.columns)
+    t7 = pd.read_csv(res / "pareto" / "table7.csv")
+    assert (t7["source"] == "paper").sum() == 9
+    grid = pd.read_parquet(res / "robustness" / "grid.parquet")
+    assert set(grid["runway"]) == {"dry", "wet"} and set(grid["sink_speed"]) == {0.5, 2.0}
+    assert {"baseline", "structure_feedback", "feedback", "feedforward"} <= set(grid["design"])
+    for f in ("optimisation/fig8.png", "pareto/fig12.png", "robustness/fig9.png",
+              "robustness/fig10.png", "robustness/heatmap.png"):
+        assert (res / f).stat().st_size > 10000, f
+
+
+def test_case_bounds_change_reruns_that_case_and_its_users(study):
+    jobs = jobs_after(study, {"optimisation": {"cases": {"feedback": {"variables": {"K_D": [0.0, 20.0]}}}}})
+    jobs.pop("report", None)
+    assert jobs == {"optimise": 1, "fig8": 1, "fig12": 1, "robustness": 1}
+
+
+def test_nsga2_generations_change_reruns_nsga2_and_its_readers(study):
+    jobs = jobs_after(study, {"nsga2": {"generations": 4}})
+    jobs.pop("report", None)
+    assert jobs == {"nsga2": 1, "fig12": 1, "robustness": 1}
+
+
+def test_optimisation_settings_do_not_rerun_doe(study):
+    jobs = jobs_after(study, {"optimisation": {"penalty": 20.0}})
+    assert not {"doe_sample", "doe_chunk", "doe", "sensitivity", "validation"} & set(jobs)
+    assert jobs.get("optimise") == 3
+
+
 @pytest.mark.parametrize("patch,needle", [
     ({"calibration": {"bounds": {"P_m": [30.0, 10.5]}}},
      "calibration.bounds.P_m: range [30.0, 10.5] is inverted"),

@@ -46,8 +46,10 @@ from numba import njit
 
 from .parameters import INDEX
 
-# slip denominator guard: x_w' is never taken below this [m/s]
-V_EPS = 0.1
+# slip denominator guard: x_w' is never taken below this [m/s]. Below 0.5 m/s (only in the
+# last ~0.1 s of a run, as the strut swings) the slip of Eq. 10 is ill-conditioned and the
+# tyre-spin mode would need ever smaller steps; the guard bounds both.
+V_EPS = 0.5
 
 # parameter slots (compile-time constants for numba)
 I_L0, I_L1, I_L2 = INDEX["l0"], INDEX["l1"], INDEX["l2"]
@@ -162,7 +164,7 @@ def tyre_state(y, p):
     return delta, F_z, R_g, v_w, sigma
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def derivatives(y, p, M_b, out, w):
     """Fill ``out`` with dy/dt for state ``y`` under brake torque ``M_b``.
 

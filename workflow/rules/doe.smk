@@ -75,7 +75,7 @@ rule sensitivity:
         long=f"{RESULTS}/sensitivity/contributions_long.csv",
         fits=f"{RESULTS}/sensitivity/fits.csv",
         summary=f"{RESULTS}/sensitivity/summary.json",
-        figure=f"{RESULTS}/sensitivity/pareto_of_effects.png",
+        figure=report(f"{RESULTS}/sensitivity/pareto_of_effects.png", caption="../report/figure.rst", category="Sensitivity"),
     params:
         ranges=DOE["ranges"],
         settings=plain(config["sensitivity"]),

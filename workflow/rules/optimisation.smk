@@ -40,7 +40,7 @@ rule fig8:
     output:
         series=f"{RESULTS}/optimisation/series.parquet",
         tables=f"{RESULTS}/optimisation/tables4_6.csv",
-        figure=f"{RESULTS}/optimisation/fig8.png",
+        figure=report(f"{RESULTS}/optimisation/fig8.png", caption="../report/figure.rst", category="Optimisation"),
     params:
         cases=CASES,
         model=MODEL,
@@ -94,7 +94,7 @@ rule fig12:
         optima=expand(f"{RESULTS}/optimisation/{{case}}/optimum.json", case=CASES),
         baseline=BASELINE_CRITERIA,
     output:
-        figure=f"{RESULTS}/pareto/fig12.png",
+        figure=report(f"{RESULTS}/pareto/fig12.png", caption="../report/figure.rst", category="Optimisation"),
         hypervolume=f"{RESULTS}/pareto/hypervolume.png",
     params:
         cases=CASES,

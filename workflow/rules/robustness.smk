@@ -10,9 +10,9 @@ rule robustness:
         grid=f"{RESULTS}/robustness/grid.parquet",
         series=f"{RESULTS}/robustness/series.parquet",
         heatmap_csv=f"{RESULTS}/robustness/heatmap.csv",
-        heatmap=f"{RESULTS}/robustness/heatmap.png",
-        fig9=f"{RESULTS}/robustness/fig9.png",
-        fig10=f"{RESULTS}/robustness/fig10.png",
+        heatmap=report(f"{RESULTS}/robustness/heatmap.png", caption="../report/figure.rst", category="Robustness"),
+        fig9=report(f"{RESULTS}/robustness/fig9.png", caption="../report/figure.rst", category="Robustness"),
+        fig10=report(f"{RESULTS}/robustness/fig10.png", caption="../report/figure.rst", category="Robustness"),
     params:
         robustness=ROB,
         cases=CASES,

@@ -25,8 +25,8 @@ rule validation:
         series=f"{RESULTS}/validation/baseline.parquet",
         table2=f"{RESULTS}/validation/table2.csv",
         criteria=f"{RESULTS}/validation/criteria.json",
-        fig4=f"{RESULTS}/validation/fig4.png",
-        fig6=f"{RESULTS}/validation/fig6.png",
+        fig4=report(f"{RESULTS}/validation/fig4.png", caption="../report/figure.rst", category="Validation"),
+        fig6=report(f"{RESULTS}/validation/fig6.png", caption="../report/figure.rst", category="Validation"),
     params:
         model=MODEL,
         criteria=CRITERIA,

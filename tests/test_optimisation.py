@@ -1,0 +1,87 @@
+"""Single-objective search, constraint handling, NSGA-II resumption."""
+
+import numpy as np
+import pytest
+
+import gearwalk as gw
+from gearwalk.optimisation import FAILED, Problem, evaluate, optimise, references_from
+from gearwalk.pareto import run_nsga2
+
+
+@pytest.fixture(scope="module")
+def refs():
+    return references_from("self", gw.criteria(gw.simulate()))
+
+
+def test_references_self_and_paper(refs):
+    assert refs["source"] == "self" and refs["x_f0"] > 400
+    p = references_from("paper", {"lambda_max": 0.07})
+    assert (p["x_f0"], p["A_lambda_max0"], p["A_Mb_max0"]) == (488.4, 0.023, 6600.0)
+    with pytest.raises(ValueError, match="'references': value 'mine'"):
+        references_from("mine", {})
+
+
+def test_failed_run_is_infeasible_not_a_crash(refs):
+    pr = Problem({"k_lambda": [1.0, 1746000.0]}, {"c_lambda": 0.0}, refs)
+    rec = evaluate(pr, np.array([[0.0], [1.0]]), "test")
+    assert list(rec["status"]) == ["diverged", "ok"]
+    assert rec["penalised"].iloc[0] == FAILED
+    assert not rec["feasible"].iloc[0]
+    assert np.isinf(rec["g_x_f"].iloc[0])
+
+
+def test_penalty_is_lambda_ratio_when_feasible(refs):
+    pr = Problem({"K_D": [0.0, 30.0]}, {"K_I": 0.0, "K_p": 50.0}, refs)
+    rec = evaluate(pr, np.array([[0.9]]), "test").iloc[0]
+    g = rec[["g_x_f", "g_A_lambda", "g_A_lambda_hf", "g_A_Mb_hf"]].to_numpy(dtype=float)
+    expect = rec["lambda_max"] / refs["lambda_max0"] + 10.0 * np.maximum(g, 0).sum()
+    assert rec["penalised"] == pytest.approx(expect)
+    assert rec["feasible"] == bool(np.all(g <= 0))
+
+
+def test_optimise_finds_a_feasible_improvement(refs):
+    pr = Problem({"K_p": [10.0, 2000.0], "K_I": [0.0, 3000.0], "K_D": [0.0, 30.0]}, {}, refs)
+    res = optimise(pr, {"K_p": 105.0, "K_I": 2000.0, "K_D": 1.0},
+                   pattern={"max_evaluations": 80, "initial_step": 0.25},
+                   nelder_mead={"max_evaluations": 20})
+    assert res.feasible
+    assert res.criteria["lambda_max"] < refs["lambda_max0"]
+    assert set(res.history["stage"]) == {"pattern_search", "nelder_mead"}
+    best = res.history[res.history["feasible"]]["lambda_max"].min()
+    assert res.criteria["lambda_max"] == best
+    # the same settings give the same result
+    pr2 = Problem(pr.variables, {}, refs)
+    res2 = optimise(pr2, {"K_p": 105.0, "K_I": 2000.0, "K_D": 1.0},
+                    pattern={"max_evaluations": 80, "initial_step": 0.25},
+                    nelder_mead={"max_evaluations": 20})
+    assert res2.variables == res.variables
+
+
+def test_nsga2_resumes_to_the_same_front(refs, tmp_path):
+    v = {"K_p": [10.0, 2000.0], "K_I": [0.0, 3000.0], "K_D": [0.0, 30.0], "b": [2.0, 1000.0]}
+    center = {"K_p": 55.0, "K_I": 0.0, "K_D": 5.6, "b": 3.6}
+    kw = dict(pop_size=10, generations=5, seed=4, init_spread=0.2, x_f_limit=1.25)
+    full = run_nsga2(Problem(v, {"t_max": 30.0}, refs), center, **kw)
+    ck = tmp_path / "ck.pkl"
+    with pytest.raises(KeyboardInterrupt):
+        run_nsga2(Problem(v, {"t_max": 30.0}, refs), center, checkpoint=ck, stop_after=2, **kw)
+    assert ck.exists()
+    resumed = run_nsga2(Problem(v, {"t_max": 30.0}, refs), center, checkpoint=ck, **kw)
+    assert resumed.resumed_from == 2
+    cols = ["K_p", "K_I", "K_D", "b", "x_f", "lambda_max"]
+    assert len(full.front) > 0
+    assert full.front[cols].reset_index(drop=True).equals(resumed.front[cols].reset_index(drop=True))
+    assert list(resumed.hypervolume["generation"]) == [1, 2, 3, 4, 5]
+    assert len(resumed.evaluations) == len(full.evaluations)
+    assert not ck.exists()
+    # a checkpoint of other settings is not used
+    with pytest.raises(KeyboardInterrupt):
+        run_nsga2(Problem(v, {"t_max": 30.0}, refs), center, checkpoint=ck, stop_after=1, **kw)
+    other = run_nsga2(Problem(v, {"t_max": 30.0}, refs), center, checkpoint=ck,
+                      **{**kw, "seed": 5})
+    assert other.resumed_from == 0
+    # the front is non-dominated and feasible
+    F = full.front[["x_f", "lambda_max"]].to_numpy()
+    for i in range(len(F)):
+        assert not np.any(np.all(F <= F[i], axis=1) & np.any(F < F[i], axis=1))
+    assert (full.front[["g_A_lambda", "g_A_lambda_hf", "g_A_Mb_hf"]] <= 0).all().all()
