@@ -193,3 +193,32 @@ def test_bad_config_fails_at_start(study, tmp_path, patch, needle):
     assert r.returncode != 0
     assert needle in r.stdout + r.stderr
     assert not (wd / "results").exists()
+
+
+def test_report_names_every_table_and_figure(study):
+    text = (study / "results" / "report" / "report.html").read_text()
+    for name in ("Table 2", "Table 3", "Table 4", "Table 5", "Table 6", "Table 7", "Fig. 4",
+                 "Fig. 6", "Fig. 8", "Fig. 9", "Fig. 10", "Fig. 12", "Sensitivity bars",
+                 "Where and why we differ", "Provenance", "calibration"):
+        assert name in text, name
+    assert text.count("data:image/png;base64,") == 9  # Figs. 4 6 8 9 10 12, bars, HV, heat map
+    assert "config sha256" in text and "git revision" in text
+    assert "validation" in text and "nsga2" in text  # stage run times from the benchmarks
+
+
+def test_snakemake_report_and_inspect(study, tmp_path):
+    out = tmp_path / "smk_report.html"
+    smk(study, "--report", str(out))
+    assert out.stat().st_size > 10000
+    r = subprocess.run([sys.executable, "-m", "gearwalk", "inspect",
+                        str(study / "results" / "doe" / "responses.parquet")],
+                       capture_output=True, text=True)
+    assert r.returncode == 0 and "lambda_max" in r.stdout and "status counts" in r.stdout
+
+
+def test_slurm_profile_parses_and_plans(study):
+    r = subprocess.run([*SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "-d", str(ROOT),
+                        "--profile", str(ROOT / "workflow" / "profiles" / "slurm"), "-n",
+                        "--quiet", "rules"], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    assert re.search(r"doe_chunk\s+25", r.stdout + r.stderr)
