@@ -13,7 +13,7 @@ rule doe_sample:
         ranges=DOE["ranges"],
     resources:
         mem_mb=500,
-        runtime=5,
+        runtime=2,
     log:
         f"{RESULTS}/logs/doe_sample.log",
     benchmark:
@@ -37,8 +37,8 @@ rule doe_chunk:
         chunk=r"\d+",
     threads: 1
     resources:
-        mem_mb=500,
-        runtime=10,
+        mem_mb=400,
+        runtime=2,
     log:
         f"{RESULTS}/logs/doe_chunk_{{chunk}}.log",
     benchmark:
@@ -55,8 +55,8 @@ rule doe:
     output:
         responses=f"{RESULTS}/doe/responses.parquet",
     resources:
-        mem_mb=500,
-        runtime=5,
+        mem_mb=300,
+        runtime=1,
     log:
         f"{RESULTS}/logs/doe.log",
     benchmark:
@@ -81,7 +81,7 @@ rule sensitivity:
         settings=plain(config["sensitivity"]),
     resources:
         mem_mb=500,
-        runtime=5,
+        runtime=2,
     log:
         f"{RESULTS}/logs/sensitivity.log",
     benchmark:

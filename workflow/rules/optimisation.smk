@@ -21,8 +21,8 @@ rule optimise:
         case="|".join(CASES),
     threads: workflow.cores
     resources:
-        mem_mb=1000,
-        runtime=15,
+        mem_mb=600,
+        runtime=3,
     log:
         f"{RESULTS}/logs/optimise_{{case}}.log",
     benchmark:
@@ -46,7 +46,7 @@ rule fig8:
         model=MODEL,
     resources:
         mem_mb=500,
-        runtime=5,
+        runtime=1,
     log:
         f"{RESULTS}/logs/fig8.log",
     benchmark:
@@ -75,8 +75,8 @@ rule nsga2:
         checkpoint=f"{RESULTS}/pareto/checkpoint.pkl",
     threads: workflow.cores
     resources:
-        mem_mb=2000,
-        runtime=30,
+        mem_mb=600,
+        runtime=6,
     log:
         f"{RESULTS}/logs/nsga2.log",
     benchmark:
@@ -99,8 +99,8 @@ rule fig12:
     params:
         cases=CASES,
     resources:
-        mem_mb=500,
-        runtime=5,
+        mem_mb=400,
+        runtime=1,
     log:
         f"{RESULTS}/logs/fig12.log",
     benchmark:

@@ -31,7 +31,7 @@ rule report:
         benchmarks=f"{RESULTS}/benchmarks",
     resources:
         mem_mb=500,
-        runtime=5,
+        runtime=1,
     log:
         f"{RESULTS}/logs/report.log",
     benchmark:

@@ -21,8 +21,8 @@ rule robustness:
         criteria=CRITERIA,
     threads: workflow.cores
     resources:
-        mem_mb=1000,
-        runtime=10,
+        mem_mb=700,
+        runtime=3,
     log:
         f"{RESULTS}/logs/robustness.log",
     benchmark:

@@ -8,8 +8,8 @@ rule calibrate:
         settings=plain(config["calibration"]),
     threads: workflow.cores
     resources:
-        mem_mb=1000,
-        runtime=10,
+        mem_mb=600,
+        runtime=3,
     log:
         f"{RESULTS}/logs/calibrate.log",
     benchmark:
@@ -32,7 +32,7 @@ rule validation:
         criteria=CRITERIA,
     resources:
         mem_mb=500,
-        runtime=5,
+        runtime=2,
     log:
         f"{RESULTS}/logs/validation.log",
     benchmark:

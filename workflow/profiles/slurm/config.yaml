@@ -14,8 +14,8 @@ configfile:
 default-resources:
   slurm_account: "your_account"
   slurm_partition: "your_partition"
-  mem_mb: 1000
-  runtime: 30
+  mem_mb: 500
+  runtime: 5
 # threads per job on a node (the local default uses the machine's cores)
 set-threads:
   calibrate: 8
@@ -23,19 +23,21 @@ set-threads:
   optimise: 8
   nsga2: 16
   robustness: 8
+# measured locally (results/benchmarks): peak RSS 175-433 MB per job, the longest job NSGA-II
+# at 82 s on 2 cores; each extra worker thread adds a ~15 MB simulation buffer
 set-resources:
   calibrate:
-    mem_mb: 2000
-    runtime: 20
-  doe_chunk:
     mem_mb: 1000
     runtime: 10
+  doe_chunk:
+    mem_mb: 500
+    runtime: 5
   optimise:
-    mem_mb: 2000
-    runtime: 30
+    mem_mb: 1000
+    runtime: 10
   nsga2:
-    mem_mb: 4000
-    runtime: 60
+    mem_mb: 1500
+    runtime: 15
   robustness:
-    mem_mb: 2000
-    runtime: 20
+    mem_mb: 1000
+    runtime: 10
