@@ -138,6 +138,21 @@ def mu_interp(sigma, w, p):
 
 
 @njit(cache=True)
+def _contact(z_f, s, sn, c, L, v_x, ds, dl, om_t, p):
+    """Tyre deflection, vertical force, rolling radius, wheel-centre speed and slip."""
+    delta = z_f - s * c + L * (c - 1.0)  # Eq. 2
+    if delta > 0.0:
+        F_z = p[I_KT] * delta
+        R_g = p[I_RW] - delta  # Eq. 3
+    else:
+        F_z = 0.0
+        R_g = p[I_RW]
+    v_w = v_x + ds * sn - (L - s) * c * dl  # d/dt of Eq. A.11
+    sigma = (v_w - om_t * R_g) / max(v_w, V_EPS)  # Eq. 10
+    return delta, F_z, R_g, v_w, sigma
+
+
+@njit(cache=True)
 def tyre_state(y, p):
     """Tyre quantities of a state.
 
@@ -147,21 +162,10 @@ def tyre_state(y, p):
         Tyre deflection [m] (Eq. 2), vertical force [N], rolling radius [m]
         (Eq. 3), wheel-centre forward speed [m/s] and slip [-] (Eq. 10).
     """
-    lam, s = y[2], y[4]
-    sn = math.sin(lam)
+    sn = math.sin(y[2])
     c = math.sqrt(1.0 - sn * sn)
     L = p[I_L0] + p[I_L1] + p[I_L2]
-    a_w = L - s
-    delta = y[1] - s * c + L * (c - 1.0)
-    if delta > 0.0:
-        F_z = p[I_KT] * delta
-        R_g = p[I_RW] - delta
-    else:
-        F_z = 0.0
-        R_g = p[I_RW]
-    v_w = y[6] + y[10] * sn - a_w * c * y[8]
-    sigma = (v_w - y[11] * R_g) / max(v_w, V_EPS)
-    return delta, F_z, R_g, v_w, sigma
+    return _contact(y[1], y[4], sn, c, L, y[6], y[10], y[8], y[11], p)
 
 
 @njit(cache=True)
@@ -210,16 +214,8 @@ def derivatives(y, p, M_b, out, w):
     P2 = m2 * a2 + mw * aw  # = -dS/ds * ... : m2 a2 + m_w a_w
     J_l = w[W_JSUM] + kappa * (w[W_M1L02] + m2 * a2 * a2 + mw * aw * aw)
 
-    # tyre (same expressions as tyre_state, inlined for speed)
-    delta = y[1] - s * c + w[W_L] * (c - 1.0)
-    if delta > 0.0:
-        F_z = p[I_KT] * delta
-        R_g = p[I_RW] - delta
-    else:
-        F_z = 0.0
-        R_g = p[I_RW]
-    v_w = vx + ds * sn - aw * c * dl
-    sigma = (v_w - omt * R_g) / max(v_w, V_EPS)
+    # tyre
+    delta, F_z, R_g, v_w, sigma = _contact(y[1], s, sn, c, w[W_L], vx, ds, dl, omt, p)
     f = mu_interp(sigma, w, p) * F_z
 
     # right-hand sides: generalised forces - velocity terms - dV/dq - dR/dq'
