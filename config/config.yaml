@@ -79,7 +79,8 @@ sensitivity:
 optimisation:
   references: self    # self: x_f0, A_lambda_max0, A_Mb_max0 from our baseline; paper: 488.4, 0.023, 6600
   penalty: 10.0       # exact penalty weight on the normalised constraint violations
-  starts: 4           # pattern-search starts: the baseline + 3 seeded LHS points (paper: 1)
+  starts: 10          # pattern-search starts: the baseline + 9 from the screening (paper: 1)
+  screen: 200         # seeded LHS evaluated in one batch; the extra starts are its best, spread out
   seed: 11
   pattern_search:
     initial_step: 0.25  # in units of each variable's range

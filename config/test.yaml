@@ -20,7 +20,8 @@ sensitivity:
   confidence: 0.9
   seed: 7
 optimisation:
-  starts: 1
+  starts: 2
+  screen: 8
   pattern_search:
     initial_step: 0.25
     min_step: 0.05

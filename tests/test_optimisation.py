@@ -57,6 +57,23 @@ def test_optimise_finds_a_feasible_improvement(refs):
     assert res2.variables == res.variables
 
 
+def test_screened_starts_are_spread_out(refs):
+    pr = Problem({"K_p": [10.0, 2000.0], "K_D": [0.0, 30.0]}, {"K_I": 0.0}, refs)
+    res = optimise(pr, {"K_p": 105.0, "K_D": 1.0}, pattern={"max_evaluations": 12},
+                   nelder_mead={"max_evaluations": 0}, starts=4, screen=40, seed=2)
+    assert (res.history["stage"] == "screening").sum() == 40
+    assert len(res.starts) == 4 and res.starts[0] == {"K_p": 105.0, "K_D": 1.0}
+    U = np.array([pr.to_unit(s) for s in res.starts])
+    for i in range(4):
+        for j in range(i + 1, 4):
+            assert np.linalg.norm(U[i] - U[j]) >= 0.25 - 1e-12
+    # the extra starts are the best screened points that keep that distance
+    scr = res.history[res.history["stage"] == "screening"]
+    best = scr.loc[scr["penalised"].idxmin(), ["K_p", "K_D"]].to_dict()
+    if np.linalg.norm(pr.to_unit(best) - U[0]) >= 0.25:
+        assert res.starts[1] == pytest.approx(best)
+
+
 def test_nsga2_resumes_to_the_same_front(refs, tmp_path):
     v = {"K_p": [10.0, 2000.0], "K_I": [0.0, 3000.0], "K_D": [0.0, 30.0], "b": [2.0, 1000.0]}
     center = {"K_p": 55.0, "K_I": 0.0, "K_D": 5.6, "b": 3.6}

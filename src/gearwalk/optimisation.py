@@ -185,6 +185,8 @@ class OptimisationResult:
         Constraint references used.
     history : DataFrame
         Every evaluation, with its ``stage``.
+    starts : list of dict
+        The pattern-search start points (physical values).
     """
 
     variables: dict
@@ -192,17 +194,21 @@ class OptimisationResult:
     feasible: bool
     references: dict
     history: pd.DataFrame
+    starts: list = field(default_factory=list)
 
 
 def optimise(problem: Problem, start: dict, pattern: dict | None = None,
              nelder_mead: dict | None = None, starts: int = 1, seed: int = 0,
-             log=None) -> OptimisationResult:
+             screen: int = 0, log=None) -> OptimisationResult:
     """Pattern search then Nelder-Mead from ``start`` (physical values).
 
-    With ``starts > 1`` the pattern search also runs from ``starts - 1``
-    seeded Latin-hypercube points (beyond the paper, which started once, from
-    the baseline: the problem is multimodal), and Nelder-Mead refines the best
-    pattern-search result.
+    With ``starts > 1`` the pattern search also runs from ``starts - 1`` more
+    points (beyond the paper, which started once, from the baseline: the
+    problem is multimodal and its constraints are noisy): the best (lowest
+    penalised objective) of ``screen`` seeded Latin-hypercube points evaluated
+    in one batch, each at least 0.25 (unit cube) from the starts already taken,
+    or, with ``screen = 0``, LHS points themselves. Nelder-Mead
+    refines the best pattern-search result.
 
     Parameters
     ----------
@@ -211,9 +217,11 @@ def optimise(problem: Problem, start: dict, pattern: dict | None = None,
     start : dict
         Start values of every variable.
     starts : int
-        Pattern-search starts: the given one plus ``starts - 1`` LHS points.
+        Pattern-search starts: the given one plus ``starts - 1`` others.
     seed : int
-        Seed of the extra starts.
+        Seed of the screening design (or of the extra starts).
+    screen : int
+        Size of the screening design the extra starts are chosen from (0: none).
     pattern : dict, optional
         ``initial_step``, ``min_step``, ``max_evaluations`` of the pattern search.
     nelder_mead : dict, optional
@@ -232,7 +240,20 @@ def optimise(problem: Problem, start: dict, pattern: dict | None = None,
     if starts > 1:
         from scipy.stats import qmc
 
-        points += list(qmc.LatinHypercube(d=len(points[0]), seed=seed).random(starts - 1))
+        d = len(points[0])
+        if screen > 0:
+            U = qmc.LatinHypercube(d=d, seed=seed).random(screen)
+            F = evaluate(problem, U, "screening")["penalised"].to_numpy()
+            # best first, but at least 0.25 (unit cube) from every start already taken
+            for i in np.argsort(F, kind="stable"):
+                if len(points) >= starts:
+                    break
+                if all(np.linalg.norm(U[i] - q) >= 0.25 for q in points):
+                    points.append(U[i])
+            if log:
+                log.info("screening: %d points, best F %.5f", screen, float(F.min()))
+        else:
+            points += list(qmc.LatinHypercube(d=d, seed=seed).random(starts - 1))
     best_ps = None
     for k, u0 in enumerate(points):
         u, F, step = pattern_search(problem, u0, log=log, **pattern)
@@ -266,4 +287,6 @@ def optimise(problem: Problem, start: dict, pattern: dict | None = None,
     if log:
         log.info("optimum: %s, lambda_max %.5f, x_f %.2f, feasible %s (%d evaluations)",
                  variables, crit["lambda_max"], crit["x_f"], bool(len(feas)), len(hist))
-    return OptimisationResult(variables, crit, bool(len(feas)), dict(problem.references), hist)
+    start_points = [dict(zip(problem.names, map(float, x))) for x in problem.to_physical(np.array(points))]
+    return OptimisationResult(variables, crit, bool(len(feas)), dict(problem.references), hist,
+                              start_points)

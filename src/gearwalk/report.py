@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from .paper import OPTIMA, REFERENCES, TABLE2
+from .paper import OPTIMA, REFERENCES
 
 PACKAGES = ("gearwalk", "numpy", "scipy", "pandas", "pyarrow", "numba", "pymoo", "matplotlib",
             "snakemake")

@@ -68,6 +68,7 @@ properties:
       references: {enum: [self, paper]}
       penalty: {type: number, exclusiveMinimum: 0}
       starts: {type: integer, minimum: 1}
+      screen: {type: integer, minimum: 0}
       seed: {type: integer, minimum: 0}
       pattern_search:
         type: object
@@ -91,7 +92,7 @@ properties:
           feedforward: {$ref: "#/definitions/case"}
         required: [structure_feedback, feedback, feedforward]
         additionalProperties: false
-    required: [references, penalty, starts, seed, pattern_search, nelder_mead, cases]
+    required: [references, penalty, starts, screen, seed, pattern_search, nelder_mead, cases]
     additionalProperties: false
   nsga2:
     type: object

@@ -24,7 +24,7 @@ for k in case["variables"]:
 problem = Problem(case["variables"], sm.params.model, refs, sm.params.criteria,
                   threads=sm.threads, penalty=s["penalty"])
 res = optimise(problem, start, s["pattern_search"], s["nelder_mead"], starts=s["starts"],
-               seed=s["seed"], log=log)
+               seed=s["seed"], screen=s["screen"], log=log)
 improvement = 100.0 * (1.0 - res.criteria["lambda_max"] / baseline["lambda_max"])
 write_parquet(res.history, sm.output.history, units={**units(), **CRITERIA_UNITS},
               metadata={"stage": f"optimise {name}", "references": refs, "start": start,
