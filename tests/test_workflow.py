@@ -120,14 +120,12 @@ def test_doe_outputs(study):
 
 def test_sampling_range_change_reruns_doe_and_sensitivity_only(study):
     jobs = jobs_after(study, {"doe": {"ranges": {"K_p": [10.0, 1500.0]}}})
-    jobs.pop("report", None)
-    assert jobs == {"doe_sample": 1, "doe_chunk": 2, "doe": 1, "sensitivity": 1}
+    assert jobs == {"doe_sample": 1, "doe_chunk": 2, "doe": 1, "sensitivity": 1, "report": 1}
 
 
 def test_sensitivity_setting_change_reruns_only_sensitivity(study):
     jobs = jobs_after(study, {"sensitivity": {"model": "quadratic"}})
-    jobs.pop("report", None)
-    assert jobs == {"sensitivity": 1}
+    assert jobs == {"sensitivity": 1, "report": 1}
 
 
 def test_targets_run_nothing_unrelated(study):
@@ -162,14 +160,12 @@ def test_optimisation_outputs(study):
 
 def test_case_bounds_change_reruns_that_case_and_its_users(study):
     jobs = jobs_after(study, {"optimisation": {"cases": {"feedback": {"variables": {"K_D": [0.0, 20.0]}}}}})
-    jobs.pop("report", None)
-    assert jobs == {"optimise": 1, "fig8": 1, "fig12": 1, "robustness": 1}
+    assert jobs == {"optimise": 1, "fig8": 1, "fig12": 1, "robustness": 1, "report": 1}
 
 
 def test_nsga2_generations_change_reruns_nsga2_and_its_readers(study):
     jobs = jobs_after(study, {"nsga2": {"generations": 4}})
-    jobs.pop("report", None)
-    assert jobs == {"nsga2": 1, "fig12": 1, "robustness": 1}
+    assert jobs == {"nsga2": 1, "fig12": 1, "robustness": 1, "report": 1}
 
 
 def test_optimisation_settings_do_not_rerun_doe(study):
