@@ -151,9 +151,9 @@ def _run(p, rec):
     status = ST_TMAX
     steps = 0
     rows = 0
+    tyre = tyre_state(y, p)  # then carried over from the divergence check of each period
     for k in range(n_max):
         t = k * dtc
-        tyre = tyre_state(y, p)
         delta, F_z, R_g, v_w, sigma = tyre
         if k >= k_brake:
             if b > 0.0:
