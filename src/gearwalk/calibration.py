@@ -25,11 +25,11 @@ import pandas as pd
 from scipy.optimize import minimize
 from scipy.stats import qmc
 
+from .paper import TABLE2
 from .simulation import simulate_batch
 
 # Table 2, "Mathematical model" row
-TABLE2_MODEL = {"x_f": 488.4, "sigma_max": 0.83, "lambda_max": 0.074, "M_b_max": 25100.0}
-TABLE2_PROTOTYPE = {"x_f": 483.1, "sigma_max": 0.91, "lambda_max": 0.077, "M_b_max": 25100.0}
+TABLE2_MODEL = {k: v["model"] for k, v in TABLE2.items()}
 
 
 def fixed_inertias(params: dict) -> dict:

@@ -301,9 +301,3 @@ def energy(y, p):
          + 0.5 * p[I_KTX] * p[I_RH] ** 2 * (y[3] - y[5]) ** 2)
     return T + V
 
-
-def accelerations(y, p, M_b=0.0):
-    """Return dy/dt (a new array) for state ``y``; convenience wrapper."""
-    out = np.empty(N_STATE)
-    derivatives(np.asarray(y, dtype=float), p, float(M_b), out, prepare(p))
-    return out

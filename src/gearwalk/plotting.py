@@ -202,7 +202,7 @@ def fig10(series, path, design="feedforward"):
 
 def fig12(front, optima: dict, baseline: dict, path):
     """Fig. 12: the Pareto front, the baseline, the single-objective optima, the paper's set."""
-    from .paper import TABLE7
+    from .paper import TABLE2, TABLE7
 
     fig, ax = plt.subplots(1, 2, figsize=(13, 5))
     a = ax[0]
@@ -218,7 +218,8 @@ def fig12(front, optima: dict, baseline: dict, path):
     b = ax[1]
     t7 = np.array(TABLE7, dtype=float)
     b.plot(t7[:, 5], t7[:, 4], "o-", color="tab:red", label="paper, Table 7")
-    b.plot(488.4, 0.074, "k*", ms=14, label="paper baseline")
+    b.plot(TABLE2["x_f"]["model"], TABLE2["lambda_max"]["model"], "k*", ms=14,
+           label="paper baseline")
     b.set_xlabel("x_f [m]")
     b.set_ylabel("lambda_max [rad]")
     b.set_title("the paper", fontsize=10)

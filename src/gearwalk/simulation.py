@@ -40,7 +40,7 @@ from numba import njit, prange
 
 from .criteria import CRITERIA, N_CRIT, criteria_kernel, settings_vector
 from .model import I_RW, N_STATE, derivatives, mu_interp, prepare, slip_rate_bound, tyre_state
-from .parameters import INDEX, N_PARAM, pack, resolve
+from .parameters import INDEX, pack, resolve
 
 __all__ = ["SimulationResult", "simulate", "simulate_batch", "STATUS", "COLUMNS",
            "COLUMN_UNITS"]
@@ -335,5 +335,3 @@ def simulate_batch(overrides_list, base: dict | None = None, settings: dict | No
     df["run_time"] = run_time
     return df
 
-
-assert N_PARAM == len(INDEX)

@@ -8,12 +8,14 @@ from gearwalk import simulate, simulate_batch
 from gearwalk.criteria import CRITERIA_UNITS
 from gearwalk.io import read_json, read_parquet, setup_logging, write_csv, write_parquet
 from gearwalk.optimisation import references_from
+from gearwalk.parameters import resolve
 from gearwalk.plotting import fig9, fig10, heatmap
 from gearwalk.simulation import COLUMN_UNITS
 
 sm = snakemake  # noqa: F821
 log = setup_logging(sm.log[0])
 r = sm.params.robustness
+model = resolve(sm.params.model)  # the baseline's runway and sink speed for the sweeps
 baseline = read_json(sm.input.baseline)["criteria"]
 refs = references_from(sm.params.references, baseline)
 designs = {"baseline": {}}
@@ -41,10 +43,10 @@ frames = []
 for rw in r["runways"]:
     frames.append(simulate({**sm.params.model, **designs[fd], "runway": rw}).to_frame()
                   .assign(design=fd, sweep="runway", runway=rw,
-                          sink_speed=sm.params.model.get("sink_speed", 0.5)))
+                          sink_speed=model["sink_speed"]))
 for v in r["sink_speeds"]:
     frames.append(simulate({**sm.params.model, **designs[fd], "sink_speed": float(v)}).to_frame()
-                  .assign(design=fd, sweep="sink_speed", runway=sm.params.model.get("runway", "dry"),
+                  .assign(design=fd, sweep="sink_speed", runway=model["runway"],
                           sink_speed=float(v)))
 series = pd.concat(frames, ignore_index=True)
 write_parquet(series, sm.output.series, units=COLUMN_UNITS, metadata={"stage": "robustness", "design": fd})
