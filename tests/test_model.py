@@ -85,8 +85,10 @@ def test_accelerations_satisfy_euler_lagrange(kinetic):
         y[11] = rng.uniform(10, 200)  # turning: brake torque acts kinetically
         M_b = rng.uniform(0, 25000)
         out = np.empty(12)
-        f = model.derivatives(y, p, M_b, out, model.prepare(p))
-        delta = model.tyre_state(y, p)[0]
+        tab = model.prepare(p)
+        model.derivatives(y, p, M_b, out, tab)
+        delta, F_z, _, _, sigma = model.tyre_state(y, p)
+        f = model.mu_interp(sigma, tab, p) * F_z
         assert delta > 0
         vals = [params[n] for n in names[:-1]] + [params["g"], f, M_b]
         r = np.array(resid(y[:6], y[6:], out[6:], vals), dtype=float)
@@ -121,3 +123,31 @@ def test_locked_wheel_does_not_spin_backwards():
     model.derivatives(y, p, 25000.0, out, model.prepare(p))  # stuck tyre, brake torque > friction torque
     assert out[11] == 0.0
     assert p[INDEX["M_sm"]] > 0
+
+
+def test_returned_spin_rate_is_the_tyre_speed_derivative():
+    # derivatives() returns d(omega_t')/d(omega_t), the linearisation the exponential
+    # integrator treats exactly; check it against central differences at random states
+    rng = np.random.default_rng(5)
+    for runway in ("dry", "wet", "icy"):
+        params = resolve({"runway": runway})
+        p = pack(params)
+        tab = model.prepare(p)
+        for _ in range(20):
+            y = np.zeros(12)
+            y[1] = rng.uniform(0.02, 0.06)
+            y[2] = rng.uniform(-0.05, 0.1)
+            y[4] = rng.uniform(0.0, 0.2)
+            y[6] = rng.uniform(2.0, 77.0)
+            y[9] = y[11] = rng.uniform(0.5, 1.0) * y[6] / 0.36
+            out = np.empty(12)
+            L = model.derivatives(y, p, 10000.0, out, tab, True)
+            h = 1e-5 * y[11]
+            yp, ym = y.copy(), y.copy()
+            yp[11] += h
+            ym[11] -= h
+            op, om = np.empty(12), np.empty(12)
+            model.derivatives(yp, p, 10000.0, op, tab)
+            model.derivatives(ym, p, 10000.0, om, tab)
+            fd = (op[11] - om[11]) / (2 * h)
+            assert L == pytest.approx(fd, rel=2e-3, abs=1e-3 * abs(L) + 1e-6)

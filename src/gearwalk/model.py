@@ -169,7 +169,7 @@ def tyre_state(y, p):
 
 
 @njit(cache=True)
-def derivatives(y, p, M_b, out, w):
+def derivatives(y, p, M_b, out, w, want_rate=False):
     """Fill ``out`` with dy/dt for state ``y`` under brake torque ``M_b``.
 
     Parameters
@@ -184,11 +184,19 @@ def derivatives(y, p, M_b, out, w):
         Written in place.
     w : ndarray
         Work array of :func:`prepare` for ``p``.
+    want_rate : bool
+        Also compute the returned rate (else 0 is returned).
 
     Returns
     -------
     float
-        The friction force ``f`` [N] (positive decelerates the aircraft).
+        ``d(omega_t')/d(omega_t)`` [1/s], the local linearisation of the
+        tyre-spin equation (used by the exponential integrator): the friction
+        torque ``mu(sigma) F_z R_g`` depends on the tyre speed through the slip
+        (``d sigma / d omega_t = -R_g / max(x_w', V_EPS)``) and the hub-tyre
+        damper adds ``-c_tx R_h^2``; divided by ``J_t``. Negative below the
+        friction peak (up to ``D C B F_z R_g^2 / (x_w' J_t)`` in size), slightly
+        positive beyond it.
     """
     l0 = p[I_L0]
     l1 = p[I_L1]
@@ -258,7 +266,22 @@ def derivatives(y, p, M_b, out, w):
     out[9] = -T_spring * w[W_INV_JW]
     out[10] = a_s
     out[11] = (T_o - T_b) * w[W_INV_JT]
-    return f
+    if not want_rate:
+        return 0.0
+    dfdw = -mu_slope_interp(sigma, w, p) * F_z * R_g * R_g / max(v_w, V_EPS)
+    return (dfdw - w[W_CTXR]) * w[W_INV_JT]
+
+
+@njit(cache=True)
+def mu_slope_interp(sigma, w, p):
+    """``dmu/dsigma`` from the table of :func:`prepare` (linear between the nodes' exact slopes)."""
+    u = (sigma - MU_LO) * (1.0 / MU_H)
+    if u < 0.0 or u >= MU_N - 1:
+        return dmu_dsigma(sigma, p[I_MUD], p[I_MUC], p[I_MUB])
+    i = int(u)
+    t = u - i
+    j = W_TAB + 2 * i
+    return (1.0 - t) * w[j + 1] + t * w[j + 3]
 
 
 @njit(cache=True)

@@ -5,9 +5,14 @@ unit). The controller gains therefore carry MPa: ``K_p`` in MPa per unit slip,
 ``K_I`` in MPa/s, ``K_D`` in MPa*s.
 
 Published defaults come from the paper's Table 1 and Table B.1. The paper does
-not publish ``J1 J2 J_wl P_m M_sm sigma_m tau_valve N_d``; their defaults here
-are the values chosen by the ``calibrate`` stage (see ``config/config.yaml``
-and the README) and are kept identical to the workflow's baseline by a test.
+not publish ``J1 J2 J_wl P_m M_sm sigma_m tau_valve N_d`` nor how its
+controller and actuator were implemented; the *model-form options* (the
+controller start, the target's time scale, integrator limits, valve dynamics,
+...) make each reading of the text a parameter. The package defaults are the
+model of the first study (the Table-2 calibration); the study's baseline
+(``config/config.yaml`` ``model:``) is the form chosen by the ``identify``
+stage. See the README, "Model-form options", for the sentence of the paper
+behind each option.
 """
 
 from __future__ import annotations
@@ -44,6 +49,7 @@ class Spec:
     low_open: bool = False  # True: the bound itself is excluded
     high: float | None = None
     choices: tuple = ()
+    none_value: float = -1.0  # optional_real: what None is packed as for the kernels
 
 
 def _pos(default, unit, description):
@@ -102,8 +108,40 @@ PARAMETERS: dict[str, Spec] = {
               kind="optional_real", low=0.0, low_open=True),
     "tau_valve": _nonneg(0.05704, "s", "servo-valve first-order lag, 0: none (unpublished)"),
     "N_d": _pos(860.3, "rad/s", "derivative filter pole (unpublished)"),
+    # model-form options of the controller -> actuator -> brake chain (unpublished readings)
+    "controller_start": Spec("brake", "-", "when the PID starts: 'brake' (at t_brake) or "
+                             "'touchdown' (from t = 0, output gated off until t_brake)",
+                             kind="choice", choices=("brake", "touchdown")),
+    "target_shape": Spec("first_order", "-", "slip target with b set: 'first_order' (Eq. 20) "
+                         "or 'ramp' (linear, reaching sigma_m at 4/(b_scale b))",
+                         kind="choice", choices=("first_order", "ramp")),
+    "b_scale": _pos(1.0, "-", "time scale of Eq. 20: the target's pole is b_scale*b"),
+    "gain_scale": _pos(1.0, "-", "factor on the PID output (the gains' units are unpublished)"),
+    "derivative": Spec("error", "-", "derivative on the slip 'error' or on the 'measurement'",
+                       kind="choice", choices=("error", "measurement")),
     "anti_windup": Spec("none", "-", "integrator anti-windup", kind="choice",
-                        choices=("none", "clamp")),
+                        choices=("none", "clamp", "back_calculation")),
+    "K_aw": _nonneg(0.0, "1/s", "back-calculation gain (anti_windup: back_calculation)"),
+    "I_min": Spec(None, "MPa", "lower limit of the integrator state; None: none",
+                  kind="optional_real", none_value=-math.inf),
+    "I_max": Spec(None, "MPa", "upper limit of the integrator state; None: none",
+                  kind="optional_real", none_value=math.inf),
+    "delay": _nonneg(0.0, "s", "transport delay of the pressure command (whole periods)"),
+    "rate_up": Spec(None, "MPa/s", "rise-rate limit of the valve input; None: none",
+                    kind="optional_real", low=0.0, low_open=True, none_value=math.inf),
+    "rate_down": Spec(None, "MPa/s", "fall-rate limit of the valve input; None: none",
+                      kind="optional_real", low=0.0, low_open=True, none_value=math.inf),
+    "valve": Spec("first_order", "-", "servo-valve dynamics: 'first_order' (tau_valve) or "
+                  "'second_order' (omega_valve, zeta_valve)", kind="choice",
+                  choices=("first_order", "second_order")),
+    "omega_valve": _pos(100.0, "rad/s", "natural frequency of the second-order valve"),
+    "zeta_valve": _pos(0.7, "-", "damping ratio of the second-order valve"),
+    "brake_hysteresis": Spec("play", "-", "'play': Eqs. 12-14 as printed; 'none': the rising "
+                             "line k1 alone (to see the hysteresis' effect)", kind="choice",
+                             choices=("play", "none")),
+    "slip_sensor": Spec("tyre", "-", "speed the controller's slip is measured from: 'tyre' "
+                        "(theta_t, Eq. 10) or 'hub' (theta_w)", kind="choice",
+                        choices=("tyre", "hub")),
     # operating condition
     "runway": Spec("dry", "-", "runway surface of Eq. 11", kind="choice",
                    choices=tuple(RUNWAYS)),
@@ -115,24 +153,32 @@ PARAMETERS: dict[str, Spec] = {
     # numerics
     "dt": _pos(1.0e-3, "s", "largest integration step (RK4)"),
     "dt_ctrl": _pos(1.0e-3, "s", "controller period (zero-order hold)"),
-    "slip_step_factor": _pos(2.5, "-", "step limit h <= factor / (tyre-slip stiffness rate)"),
+    "integrator": Spec("etd4", "-", "'etd4': RK4 with the tyre-spin mode exponential "
+                       "(ETDRK4); 'rk4': classical RK4 (the first study's)", kind="choice",
+                       choices=("etd4", "rk4")),
+    "slip_step_factor": _pos(2.5, "-", "rk4 step limit h <= factor / (tyre-spin rate bound)"),
+    "etd_step_factor": _pos(20.0, "-", "etd4 step limit h <= factor / (tyre-spin rate bound)"),
     "kinetic_energy": Spec("paper", "-", "'paper': T of Eq. A.2 as printed; "
                            "'consistent': strut l^2 terms counted once",
                            kind="choice", choices=("paper", "consistent")),
     "g": _pos(9.81, "m/s^2", "gravitational acceleration"),
 }
 
-# Order of the numeric vector handed to the compiled kernels.
-_NUMERIC = [k for k, s in PARAMETERS.items() if s.kind == "real"]
-# Extra slots: b (or -1), runway D, C, B, kappa, anti_windup flag.
-INDEX = {name: i for i, name in enumerate(_NUMERIC)}
-INDEX["b"] = len(INDEX)
-INDEX["mu_D"] = len(INDEX)
-INDEX["mu_C"] = len(INDEX)
-INDEX["mu_B"] = len(INDEX)
-INDEX["kappa"] = len(INDEX)
-INDEX["anti_windup"] = len(INDEX)
+# Order of the numeric vector handed to the compiled kernels: every parameter
+# except runway and kinetic_energy has a slot (a choice as its index in
+# ``choices``, an optional value as ``none_value`` when None), then derived slots:
+# runway D, C, B, kappa and the exact discretisation of the second-order valve.
+_SLOTTED = [k for k in PARAMETERS if k not in ("runway", "kinetic_energy")]
+INDEX = {name: i for i, name in enumerate(_SLOTTED)}
+for _name in ("mu_D", "mu_C", "mu_B", "kappa", "v2_a00", "v2_a01", "v2_a10", "v2_a11",
+              "v2_b0", "v2_b1"):
+    INDEX[_name] = len(INDEX)
 N_PARAM = len(INDEX)
+
+
+def choice_code(name: str, value: str) -> float:
+    """The packed code of a choice parameter's value (its index in ``choices``)."""
+    return float(PARAMETERS[name].choices.index(value))
 
 
 def default_parameters() -> dict:
@@ -219,17 +265,49 @@ def resolve(overrides: dict | None = None) -> dict:
     if params["t_max"] <= params["t_brake"]:
         raise ParameterError(f"parameter 't_max': value {params['t_max']} must exceed "
                              f"t_brake={params['t_brake']}")
+    lo, hi = params["I_min"], params["I_max"]
+    if lo is not None and hi is not None and not lo < hi:
+        raise ParameterError(f"parameters 'I_min', 'I_max': need I_min < I_max; got "
+                             f"I_min={lo}, I_max={hi}")
+    n = params["delay"] / params["dt_ctrl"]
+    if abs(n - round(n)) > 1e-6:
+        raise ParameterError(f"parameter 'delay': value {params['delay']} is not a whole number "
+                             f"of controller periods dt_ctrl={params['dt_ctrl']}")
     return params
+
+
+def _second_order_valve(omega: float, zeta: float, dt: float) -> np.ndarray:
+    """Exact zero-order-hold discretisation of P'' + 2 zeta omega P' + omega^2 P = omega^2 u.
+
+    Returns ``[a00, a01, a10, a11, b0, b1]`` of ``x_{k+1} = A x_k + B u_k``
+    with ``x = [P, P']``.
+    """
+    from scipy.linalg import expm
+
+    Mx = np.zeros((3, 3))
+    Mx[0, 1] = 1.0
+    Mx[1, 0] = -omega * omega
+    Mx[1, 1] = -2.0 * zeta * omega
+    Mx[1, 2] = omega * omega
+    E = expm(Mx * dt)
+    return np.array([E[0, 0], E[0, 1], E[1, 0], E[1, 1], E[0, 2], E[1, 2]])
 
 
 def pack(params: dict) -> np.ndarray:
     """Pack a resolved parameter dict into the float vector the kernels read."""
-    p = np.empty(N_PARAM)
-    for name in _NUMERIC:
-        p[INDEX[name]] = params[name]
-    p[INDEX["b"]] = -1.0 if params["b"] is None else params["b"]
+    p = np.zeros(N_PARAM)
+    for name in _SLOTTED:
+        spec, v = PARAMETERS[name], params[name]
+        if spec.kind == "choice":
+            p[INDEX[name]] = choice_code(name, v)
+        elif v is None:
+            p[INDEX[name]] = spec.none_value
+        else:
+            p[INDEX[name]] = v
     D, C, B = RUNWAYS[params["runway"]]
     p[INDEX["mu_D"]], p[INDEX["mu_C"]], p[INDEX["mu_B"]] = D, C, B
     p[INDEX["kappa"]] = 2.0 if params["kinetic_energy"] == "paper" else 1.0
-    p[INDEX["anti_windup"]] = 1.0 if params["anti_windup"] == "clamp" else 0.0
+    if params["valve"] == "second_order":
+        p[INDEX["v2_a00"]:INDEX["v2_b1"] + 1] = _second_order_valve(
+            params["omega_valve"], params["zeta_valve"], params["dt_ctrl"])
     return p

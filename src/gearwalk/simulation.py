@@ -8,18 +8,34 @@ the tyre-spin mode (:func:`gearwalk.model.slip_rate_bound`), which grows like
 every step a tyre speed that crossed zero under braking is set to zero
 (stick): the wheel locks instead of turning backwards.
 
-Controller (Eq. 10, digital, period ``dt_ctrl``, zero-order hold): off
-(``P_b = 0``) before ``t_brake``; then ``e = sigma_ref - sigma``,
-``I_k = I_{k-1} + K_I e_k dt``, derivative ``D`` = ``K_D N_d s/(s + N_d)``
-discretised by backward Euler and started at rest at brake onset (no kick),
-``P_cmd = clip(K_p e + I + D, 0, P_m)``; with ``anti_windup = 'clamp'`` the
-integrator holds while the output is saturated in the direction of ``e``.
-The target is the step ``sigma_m`` or, with ``b``, the feedforward response of
-Eq. 20, ``sigma_m (1 - exp(-b (t - t_brake)))``. An optional valve lag
-``tau_valve`` filters ``P_cmd`` into ``P_b`` (exact for the held input). The
-brake torque follows the play hysteresis of Eqs. 12-14: ``M_b`` stays put
-between the rising line ``k1 (P_b - P_0)`` and the falling line
-``k2 (P_b - P_0)`` and is capped at ``M_sm``.
+Controller -> actuator -> brake, once per controller period ``dt_ctrl``
+(zero-order hold); each stage has model-form options (defaults: the model of
+the first study):
+
+1. *Target* (Eq. 20): the step ``sigma_m`` or, with ``b``, ``sigma_m (1 -
+   exp(-b_scale b (t - t_brake)))`` (``target_shape: first_order``) or a ramp
+   reaching ``sigma_m`` at ``4 / (b_scale b)`` (``ramp``). Before ``t_brake``
+   (only seen with ``controller_start: touchdown``) the target is ``sigma_m``
+   for the step and 0 with ``b`` (Eq. 20's first line).
+2. *Slip measurement*: Eq. 10 from the tyre speed, or from the hub speed
+   (``slip_sensor: hub``).
+3. *PID* (digital, from ``t_brake`` or, with ``controller_start: touchdown``,
+   from ``t = 0`` with its output gated off until ``t_brake``):
+   ``e = sigma_ref - sigma``, ``I_k = clip(I_{k-1} + g K_I e_k dt, I_min,
+   I_max)``, derivative ``g K_D N_d s/(s + N_d)`` of ``e`` (or of ``-sigma``,
+   ``derivative: measurement``) by backward Euler, started at rest (no kick),
+   ``u = g K_p e + I + D``, ``P_cmd = clip(u, 0, P_m)``; ``g`` is
+   ``gain_scale``. Anti-windup: ``clamp`` holds ``I`` while the output is
+   saturated in the direction of ``e``; ``back_calculation`` adds
+   ``K_aw (P_cmd - u) dt`` to ``I``.
+4. *Actuator*: the command (0 before ``t_brake``) is delayed by ``delay``
+   (whole periods), rate-limited to ``rate_up``/``rate_down`` and filtered by
+   the valve into ``P_b``: a first-order lag ``tau_valve`` or a second-order
+   system (``omega_valve``, ``zeta_valve``), both discretised exactly for the
+   held input.
+5. *Brake* (Eqs. 12-14): the play hysteresis, ``M_b`` stays put between the
+   rising line ``k1 (P_b - P_0)`` and the falling line ``k2 (P_b - P_0)`` and
+   is capped at ``M_sm`` (``brake_hysteresis: none``: the rising line alone).
 
 Stop: ``x_f' < v_stop`` (status ``ok``), ``t >= t_max`` (``t_max``), or a
 non-finite state, ``|lambda| > 1 rad`` or a tyre deflection beyond ``R_w``
@@ -39,7 +55,8 @@ import pandas as pd
 from numba import njit, prange
 
 from .criteria import CRITERIA, N_CRIT, criteria_kernel, settings_vector
-from .model import I_RW, N_STATE, derivatives, mu_interp, prepare, slip_rate_bound, tyre_state
+from .model import (I_RW, N_STATE, V_EPS, derivatives, mu_interp, prepare, slip_rate_bound,
+                    tyre_state)
 from .parameters import INDEX, pack, resolve
 
 __all__ = ["SimulationResult", "simulate", "simulate_batch", "STATUS", "COLUMNS",
@@ -58,19 +75,25 @@ COLUMN_UNITS = {"t": "s", "x_f": "m", "v_f": "m/s", "z_f": "m", "v_z": "m/s",
                 "delta_t": "m"}
 COL = {c: i for i, c in enumerate(COLUMNS)}
 N_COL = len(COLUMNS)
+# what batches record: the series the criteria are computed from
+LEAN_COLUMNS = ("t", "x_f", "lambda", "sigma", "M_b")
+N_LEAN = len(LEAN_COLUMNS)
 MAX_SUBSTEPS = 1000
 
-_P = {k: INDEX[k] for k in ("K_p", "K_I", "K_D", "P_0", "P_x", "P_m", "M_sm", "sigma_m",
-                            "b", "tau_valve", "N_d", "anti_windup", "v_0", "sink_speed",
-                            "t_brake", "v_stop", "t_max", "dt", "dt_ctrl",
-                            "slip_step_factor")}
-I_KP, I_KI, I_KD, I_P0, I_PX, I_PM, I_MSM = (_P[k] for k in
+I_KP, I_KI, I_KD, I_P0, I_PX, I_PM, I_MSM = (INDEX[k] for k in
                                              ("K_p", "K_I", "K_D", "P_0", "P_x", "P_m", "M_sm"))
-I_SIGM, I_B, I_TAU, I_ND, I_AW = (_P[k] for k in ("sigma_m", "b", "tau_valve", "N_d",
-                                                  "anti_windup"))
-I_V0, I_SINK, I_TB, I_VSTOP, I_TMAX = (_P[k] for k in ("v_0", "sink_speed", "t_brake",
-                                                       "v_stop", "t_max"))
-I_DT, I_DTC, I_SSF = _P["dt"], _P["dt_ctrl"], _P["slip_step_factor"]
+I_SIGM, I_B, I_TAU, I_ND, I_AW = (INDEX[k] for k in ("sigma_m", "b", "tau_valve", "N_d",
+                                                     "anti_windup"))
+I_V0, I_SINK, I_TB, I_VSTOP, I_TMAX = (INDEX[k] for k in ("v_0", "sink_speed", "t_brake",
+                                                          "v_stop", "t_max"))
+I_DT, I_DTC, I_SSF, I_ESF = (INDEX[k] for k in ("dt", "dt_ctrl", "slip_step_factor",
+                                                 "etd_step_factor"))
+I_CSTART, I_SHAPE, I_BSC, I_GAIN, I_DMEAS = (INDEX[k] for k in (
+    "controller_start", "target_shape", "b_scale", "gain_scale", "derivative"))
+I_KAW, I_IMIN, I_IMAX, I_DELAY, I_RUP, I_RDN = (INDEX[k] for k in (
+    "K_aw", "I_min", "I_max", "delay", "rate_up", "rate_down"))
+I_VALVE, I_HYST, I_SENSOR, I_V2, I_INTEG = (INDEX[k] for k in (
+    "valve", "brake_hysteresis", "slip_sensor", "v2_a00", "integrator"))
 
 
 @njit(cache=True)
@@ -89,9 +112,99 @@ def _rk4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab):
         y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
+# Taylor coefficients 1/(j + k)! of phi_1, phi_2, phi_3 (j = 0..10)
+_PHI1 = np.array([1.0 / math.factorial(j + 1) for j in range(11)])
+_PHI2 = np.array([1.0 / math.factorial(j + 2) for j in range(11)])
+_PHI3 = np.array([1.0 / math.factorial(j + 3) for j in range(11)])
+
+
+@njit(cache=True)
+def _etd_weights(z):
+    """ETDRK4 weights for ``z = h L``.
+
+    Returns ``(c_half, e_half, w1, w23, w4)`` divided by ``h``: ``c_half =
+    phi_1(z/2)/2``, ``e_half = e^{z/2}``, ``w1 = phi_1 - 3 phi_2 + 4 phi_3``,
+    ``w23 = 2 phi_2 - 4 phi_3``, ``w4 = 4 phi_3 - phi_2``, with ``phi_1(z) =
+    (e^z - 1)/z``, ``phi_2 = (phi_1 - 1)/z``, ``phi_3 = (phi_2 - 1/2)/z``. Near
+    ``z = 0``, where these cancel, the Taylor polynomials of degree 10 are used
+    (relative error < 1e-14 for ``|z| < 0.5``); at ``z = 0`` the weights are
+    RK4's (1/6, 1/3, 1/6).
+    """
+    em = math.expm1(0.5 * z)
+    e_half = 1.0 + em
+    if abs(z) < 0.5:
+        # phi_k(z) = sum_j z^j / (j + k)!, j <= 10, in Horner form
+        zh = 0.5 * z
+        f1 = _PHI1[10]
+        f2 = _PHI2[10]
+        f3 = _PHI3[10]
+        g1 = _PHI1[10]
+        for j in range(9, -1, -1):
+            f1 = f1 * z + _PHI1[j]
+            f2 = f2 * z + _PHI2[j]
+            f3 = f3 * z + _PHI3[j]
+            g1 = g1 * zh + _PHI1[j]
+    else:
+        inv = 1.0 / z
+        f1 = em * (2.0 + em) * inv  # (e^z - 1)/z with e^z - 1 = em (2 + em)
+        f2 = (f1 - 1.0) * inv
+        f3 = (f2 - 0.5) * inv
+        g1 = 2.0 * em * inv
+    return 0.5 * g1, e_half, f1 - 3.0 * f2 + 4.0 * f3, 2.0 * f2 - 4.0 * f3, 4.0 * f3 - f2
+
+
+@njit(cache=True)
+def _etd4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab):
+    """One exponential RK4 step (Cox-Matthews ETDRK4) for the tyre-spin mode.
+
+    The tyre speed ``omega_t`` (``y[11]``) is advanced with its local
+    linearisation ``L`` (``d omega_t' / d omega_t`` at the step's start, returned
+    by :func:`gearwalk.model.derivatives`) treated exactly: ``w' = L w + N``
+    with ``w = omega_t - omega_t(t_n)`` and the remainder ``N = f - L w`` taken
+    by the RK4 stages. The eleven other components take the classical RK4 step
+    (ETDRK4's limit at ``L = 0``). The update is exact for the linearised mode
+    whatever ``h L``, so the step is no longer bound by the stiff ``1/x_w'``
+    rate of the friction slope.
+    """
+    L = derivatives(y, p, M_b, k1, tab, True)
+    c_half, e_half, w1, w23, w4 = _etd_weights(h * L)
+    c_half *= h
+    w0 = y[11]
+    n1 = k1[11]
+    for i in range(N_STATE):
+        tmp[i] = y[i] + 0.5 * h * k1[i]
+    wa = c_half * n1
+    tmp[11] = w0 + wa
+    derivatives(tmp, p, M_b, k2, tab)
+    na = k2[11] - L * wa
+    for i in range(N_STATE):
+        tmp[i] = y[i] + 0.5 * h * k2[i]
+    wb = c_half * na
+    tmp[11] = w0 + wb
+    derivatives(tmp, p, M_b, k3, tab)
+    nb = k3[11] - L * wb
+    for i in range(N_STATE):
+        tmp[i] = y[i] + h * k3[i]
+    wc = e_half * wa + c_half * (2.0 * nb - n1)
+    tmp[11] = w0 + wc
+    derivatives(tmp, p, M_b, k4, tab)
+    nc = k4[11] - L * wc
+    for i in range(N_STATE):
+        y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    y[11] = w0 + h * (w1 * n1 + w23 * (na + nb) + w4 * nc)
+
+
 @njit(cache=True)
 def _record(rec, k, t, y, p, w, tyre, sig_ref, P_cmd, P_b, M_b):
+    """Write row ``k``: every column of COLUMNS, or the LEAN_COLUMNS the criteria need."""
     delta, F_z, R_g, v_w, sigma = tyre
+    if rec.shape[1] == N_LEAN:
+        rec[k, 0] = t
+        rec[k, 1] = y[0]
+        rec[k, 2] = y[2]
+        rec[k, 3] = sigma
+        rec[k, 4] = M_b
+        return
     rec[k, 0] = t
     rec[k, 1] = y[0]
     rec[k, 2] = y[6]
@@ -131,21 +244,42 @@ def _run(p, rec):
     k4 = np.empty(N_STATE)
     tmp = np.empty(N_STATE)
     tab = prepare(p)
-    K_p, K_I, K_D, N_d = p[I_KP], p[I_KI], p[I_KD], p[I_ND]
+    g_out = p[I_GAIN]
+    K_p, K_I, K_D, N_d = g_out * p[I_KP], g_out * p[I_KI], g_out * p[I_KD], p[I_ND]
     P_0, P_m, M_sm = p[I_P0], p[I_PM], p[I_MSM]
     k_1 = M_sm / (P_m - P_0)  # Eq. 13, rising line
     k_2 = M_sm / (p[I_PX] - P_0)  # Eq. 14, falling line
+    play = p[I_HYST] < 0.5
     sig_m, b = p[I_SIGM], p[I_B]
+    shaped = b > 0.0
+    b_eff = b * p[I_BSC]
+    ramp = p[I_SHAPE] > 0.5
     tau = p[I_TAU]
+    second = p[I_VALVE] > 0.5
     alpha = 1.0 if tau <= 0.0 else 1.0 - math.exp(-dtc / tau)
-    clamp = p[I_AW] > 0.5
+    aw = int(p[I_AW] + 0.5)  # 0 none, 1 clamp, 2 back-calculation
+    K_aw = p[I_KAW]
+    I_lo, I_hi = p[I_IMIN], p[I_IMAX]
+    d_meas = p[I_DMEAS] > 0.5
+    hub = p[I_SENSOR] > 0.5
+    du_max, dd_max = p[I_RUP] * dtc, p[I_RDN] * dtc
+    limited = du_max < math.inf or dd_max < math.inf
+    n_delay = int(round(p[I_DELAY] / dtc))
+    buf = np.zeros(max(n_delay, 1))
+    a00, a01, a10, a11 = p[I_V2], p[I_V2 + 1], p[I_V2 + 2], p[I_V2 + 3]
+    b0, b1 = p[I_V2 + 4], p[I_V2 + 5]
+    etd = p[I_INTEG] < 0.5
+    step_factor = p[I_ESF] if etd else p[I_SSF]
     k_brake = int(round(p[I_TB] / dtc))
+    k_start = 0 if p[I_CSTART] > 0.5 else k_brake
     n_max = rec.shape[0]
     I = 0.0
     D = 0.0
-    e_prev = 0.0
+    xd_prev = 0.0
     P_cmd = 0.0
+    P_rl = 0.0
     P_b = 0.0
+    dP_b = 0.0
     M_b = 0.0
     sig_ref = 0.0
     status = ST_TMAX
@@ -155,26 +289,59 @@ def _run(p, rec):
     for k in range(n_max):
         t = k * dtc
         delta, F_z, R_g, v_w, sigma = tyre
-        if k >= k_brake:
-            if b > 0.0:
-                sig_ref = sig_m * (1.0 - math.exp(-b * (t - k_brake * dtc)))
+        if k >= k_start:
+            # 1. target (Eq. 20)
+            if k >= k_brake:
+                if not shaped:
+                    sig_ref = sig_m
+                elif ramp:
+                    sig_ref = sig_m * min(1.0, 0.25 * b_eff * (t - k_brake * dtc))
+                else:
+                    sig_ref = sig_m * (1.0 - math.exp(-b_eff * (t - k_brake * dtc)))
             else:
-                sig_ref = sig_m
-            e = sig_ref - sigma
-            if k == k_brake:
-                e_prev = e  # derivative starts at rest
-            D = (D + K_D * N_d * (e - e_prev)) / (1.0 + N_d * dtc)
-            e_prev = e
-            I_new = I + K_I * e * dtc
+                sig_ref = 0.0 if shaped else sig_m
+            # 2. measured slip
+            sig_meas = sigma
+            if hub:
+                sig_meas = (v_w - y[9] * R_g) / max(v_w, V_EPS)
+            # 3. PID
+            e = sig_ref - sig_meas
+            x_d = -sig_meas if d_meas else e
+            if k == k_start:
+                xd_prev = x_d  # derivative starts at rest
+            D = (D + K_D * N_d * (x_d - xd_prev)) / (1.0 + N_d * dtc)
+            xd_prev = x_d
+            I_new = min(max(I + K_I * e * dtc, I_lo), I_hi)
             u = K_p * e + I_new + D
-            if clamp and ((u > P_m and e > 0.0) or (u < 0.0 and e < 0.0)):
+            if aw == 1 and ((u > P_m and e > 0.0) or (u < 0.0 and e < 0.0)):
                 u = K_p * e + I + D  # conditional integration: hold I
             else:
                 I = I_new
             P_cmd = min(max(u, 0.0), P_m)
-            P_b += alpha * (P_cmd - P_b)
+            if aw == 2:
+                I = min(max(I + K_aw * (P_cmd - u) * dtc, I_lo), I_hi)
+            # 4. actuator: gate, transport delay, rate limit, valve
+            P_in = P_cmd if k >= k_brake else 0.0
+            if n_delay > 0:
+                j = k % n_delay
+                P_out = buf[j]
+                buf[j] = P_in
+                P_in = P_out
+            if limited:
+                P_rl += min(max(P_in - P_rl, -dd_max), du_max)
+                P_in = P_rl
+            if second:
+                P_new = a00 * P_b + a01 * dP_b + b0 * P_in
+                dP_b = a10 * P_b + a11 * dP_b + b1 * P_in
+                P_b = P_new
+            else:
+                P_b += alpha * (P_in - P_b)
+            # 5. brake (Eqs. 12-14)
             dp = max(P_b - P_0, 0.0)
-            M_b = min(max(M_b, k_1 * dp), k_2 * dp, M_sm)
+            if play:
+                M_b = min(max(M_b, k_1 * dp), k_2 * dp, M_sm)
+            else:
+                M_b = min(k_1 * dp, M_sm)
         _record(rec, k, t, y, p, tab, tyre, sig_ref, P_cmd, P_b, M_b)
         rows = k + 1
         if k > 0 and y[6] < p[I_VSTOP]:
@@ -184,13 +351,16 @@ def _run(p, rec):
             break
         # integrate over [t, t + dtc] with M_b held
         rate = slip_rate_bound(F_z, R_g, v_w, p)
-        h_lim = min(p[I_DT], p[I_SSF] / rate) if rate > 0.0 else p[I_DT]
+        h_lim = min(p[I_DT], step_factor / rate) if rate > 0.0 else p[I_DT]
         n_sub = int(math.ceil(dtc / h_lim - 1e-9))
         n_sub = min(max(n_sub, 1), MAX_SUBSTEPS)
         h = dtc / n_sub
         for _ in range(n_sub):
             om_before = y[11]
-            _rk4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab)
+            if etd:
+                _etd4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab)
+            else:
+                _rk4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab)
             if M_b > 0.0 and om_before >= 0.0 and y[11] < 0.0:
                 y[11] = 0.0
         steps += n_sub
@@ -218,16 +388,16 @@ def _clock():
 
 
 @njit(cache=True, parallel=True)
-def _batch(P, settings, n_max, crit, status, steps, run_time):
+def _batch(P, settings, buffers, crit, status, steps, run_time):
     n = P.shape[0]
     for i in prange(n):
         t0 = _clock()
-        rec = np.empty((n_max, N_COL))
+        rec = buffers[numba.get_thread_id()]
         rows, st, ns = _run(P[i], rec)
         status[i] = st
         steps[i] = ns
         k_brake = int(round(P[i, I_TB] / P[i, I_DTC]))
-        criteria_kernel(rec[:, 0], rec[:, 1], rec[:, 5], rec[:, 9], rec[:, 13], rows,
+        criteria_kernel(rec[:, 0], rec[:, 1], rec[:, 2], rec[:, 3], rec[:, 4], rows,
                         k_brake, P[i, I_DTC], settings, crit[i])
         run_time[i] = _clock() - t0
 
@@ -328,7 +498,10 @@ def simulate_batch(overrides_list, base: dict | None = None, settings: dict | No
     run_time = np.empty(len(rows))
     set_threads(threads if threads else os.environ.get("GEARWALK_THREADS"))
     numba.set_parallel_chunksize(1)  # dynamic: run times vary (icy runs are 4x longer)
-    _batch(P, settings_vector(settings), n_max, crit, status, steps, run_time)
+    # one record buffer per worker thread, reused from run to run (a fresh multi-MB array
+    # per run costs page faults that serialise the threads)
+    buffers = np.empty((numba.get_num_threads(), n_max, N_LEAN))
+    _batch(P, settings_vector(settings), buffers, crit, status, steps, run_time)
     df = pd.DataFrame(crit, columns=list(CRITERIA))
     df["status"] = [STATUS[s] for s in status]
     df["steps"] = steps
