@@ -7,6 +7,7 @@ report: "workflow/report/workflow.rst"
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/validation.smk"
+include: "workflow/rules/identification.smk"
 include: "workflow/rules/doe.smk"
 include: "workflow/rules/optimisation.smk"
 include: "workflow/rules/robustness.smk"
@@ -17,7 +18,7 @@ rule all:
     default_target: True
     input:
         rules.validation.output,
-        rules.calibrate.output,
+        rules.identify.output,
         rules.sensitivity.output,
         rules.fig8.output,
         rules.fig12.output,

@@ -2,7 +2,8 @@
 # Units: SI, pressures in MPa; see README "Parameters". Write floats with a dot and a
 # signed exponent (1.0e-3, 1.746e+6): YAML 1.1 reads 1e-3 as a string.
 
-# Baseline model: values handed to every stage on top of the package defaults.
+# Baseline model: values handed to every stage on top of the package defaults (the
+# package defaults are the first study's model; config/table2_calibration.yaml keeps it).
 model:
   # Table 1 (published)
   k_lambda: 1746000.0
@@ -14,15 +15,21 @@ model:
   K_D: 1.0
   P_0: 1.0
   P_x: 8.3
-  # Not published. Fitted by `snakemake calibrate` (results/calibration/calibration.json,
-  # residuals.csv) to Table 2's x_f, sigma_max and lambda_max; rounded to 4 digits here.
-  P_m: 10.5         # > 10 MPa, the DOE's largest P_x, so that k1 < k2 everywhere
-  sigma_m: 0.2      # the paper says "about 0.15": a deviation (upper bound reached), see README
-  tau_valve: 0.05704 # s, servo-valve lag
-  N_d: 860.3        # rad/s, derivative filter pole
-  # Not published, fixed (not fitted), see gearwalk.calibration:
+  # Model form chosen by `snakemake identify` (form `identified`, ranked first on the 28
+  # published targets; results/identification/ranking.csv):
+  controller_start: touchdown  # the PID runs from t = 0, output gated until t_brake (Eq. 20's t < 1 line)
+  sigma_m: 0.15     # fixed at the paper's "about 0.15" (Section 2.2)
+  # Not published; fitted by `identify` (results/identification/forms/identified/result.json),
+  # rounded to 4 digits:
+  P_m: 10.5         # MPa, on its lower bound (> 10 MPa, the DOE's largest P_x, so that k1 < k2)
+  tau_valve: 0.044  # s, servo-valve lag
+  N_d: 2077.0       # rad/s, derivative filter pole
+  I_min: -14.84     # MPa, integrator limits
+  I_max: 100.2
+  b_scale: 0.02974  # Eq. 20's pole acts as b_scale*b: b = 64 -> 1.9 rad/s, slip rising over 1-2.5 s (Section 5.1.4)
+  # Not published, fixed (not fitted):
   M_sm: 25100.0     # N*m, Table 2's maximum torque, the same in both of the paper's models
-  J1: 18.25         # kg*m^2, m1 (2 l0)^2 / 12
+  J1: 18.25         # kg*m^2, m1 (2 l0)^2 / 12 (slender rod)
   J2: 2.173         # kg*m^2, m2 l2^2 / 12
   J_wl: 4.22        # kg*m^2, J_w + J_t
   # Operating condition (Section 2.3)
@@ -40,16 +47,72 @@ criteria:
   f_high: 10.0
   sigma_window: 2.0
 
-calibration:
-  bounds:
-    P_m: [10.5, 30.0]
-    tau_valve: [0.0, 0.1]
-    sigma_m: [0.1, 0.2]
-    N_d: [10.0, 1000.0]
-  n_scan: 300
-  starts: 3
-  maxiter: 120
-  seed: 1
+# Identification (issue 8): the unpublished parts and the model-form options, fitted to
+# every published design -> response pair (Table 2 and Tables 4-7: 28 targets). Each form
+# is its options (over the package defaults, i.e. the first study's model) and its free
+# values with physically argued bounds:
+#   P_m [10.5, 30] MPa: above the DOE's largest P_x (10 MPa, so that k1 < k2), at most
+#     about 1.5x a 20.7 MPa (3000 psi) aircraft hydraulic supply;
+#   sigma_m [0.05, 0.2]: the rising side and peak region of Eq. 11 (dry peak 0.117, the
+#     paper: "about 0.15");
+#   tau_valve [0, 0.1] s: servo valve and brake line, tens of ms;
+#   N_d [10, 3000] rad/s: derivative filter below the 3142 rad/s Nyquist rate of 1 kHz;
+#   I_min [-20, 0], I_max [10, 300] MPa: integrator limits of a PID block;
+#   b_scale [0.01, 1]: 1 is Eq. 20 as printed; Section 5.1.4 ("the slip rate rises
+#     slowly from 1 s to 2.5 s" for b = 64) implies b_scale b of 2-4 rad/s, 0.03-0.06.
+identification:
+  tolerances: {table2: 0.05, x_f: 0.05, lambda_max: 0.10, spearman: 0.9, ratio: 0.05}
+  search:             # per form; a form may override any of these under `search:`
+    screen: 150       # Latin-hypercube points (13 runs each)
+    starts: 2         # Levenberg-Marquardt refinements from the best, spread-out points
+    spread: 0.2
+    max_iterations: 12
+    fd_step: 1.0e-2
+    seed: 1
+  forms:
+    first_study:
+      description: the first study's model (PID from brake onset, valve lag), fitted to Table 2 only
+      targets: table2
+      options: {}
+      free: {P_m: [10.5, 30.0], tau_valve: [0.0, 0.1], sigma_m: [0.1, 0.2], N_d: [10.0, 1000.0]}
+    first_study_all:
+      description: the first study's model fitted to all 28 targets
+      options: {}
+      free: {P_m: [10.5, 30.0], tau_valve: [0.0, 0.1], sigma_m: [0.05, 0.2], N_d: [10.0, 3000.0]}
+    touchdown:
+      description: PID from touchdown (output gated until t_brake), integrator limits, Eq. 20 as printed
+      options: {controller_start: touchdown}
+      free: {P_m: [10.5, 30.0], tau_valve: [0.0, 0.1], sigma_m: [0.05, 0.2], N_d: [10.0, 3000.0],
+             I_min: [-20.0, 0.0], I_max: [10.0, 300.0]}
+    touchdown_scaled:
+      description: as touchdown, with Eq. 20's time scale b_scale fitted and sigma_m free
+      options: {controller_start: touchdown}
+      free: {P_m: [10.5, 30.0], tau_valve: [0.0, 0.1], sigma_m: [0.05, 0.2], N_d: [10.0, 3000.0],
+             I_min: [-20.0, 0.0], I_max: [10.0, 300.0], b_scale: [0.01, 1.0]}
+    identified:
+      description: as touchdown_scaled with sigma_m at the paper's 0.15 (the study's model)
+      options: {controller_start: touchdown, sigma_m: 0.15}
+      free: {P_m: [10.5, 30.0], tau_valve: [0.0, 0.1], N_d: [10.0, 3000.0],
+             I_min: [-20.0, 0.0], I_max: [10.0, 300.0], b_scale: [0.01, 1.0]}
+      start: {P_m: 10.5, tau_valve: 0.044, N_d: 2077.0, I_min: -14.84, I_max: 100.2,
+              b_scale: 0.02974}   # the values in model: above (a warm start)
+    no_hysteresis:
+      description: "diagnostic: identified without the play hysteresis of Eq. 12, fitted to the secondary statements too"
+      options: {controller_start: touchdown, sigma_m: 0.15, brake_hysteresis: none}
+      free: {P_m: [10.5, 30.0], tau_valve: [0.0, 0.1], N_d: [10.0, 3000.0],
+             I_min: [-20.0, 0.0], I_max: [10.0, 300.0], b_scale: [0.01, 1.0]}
+      secondary_weight: 0.1
+  ensemble:           # admissible calibrations (every target met), spread out
+    members: 6
+    spread: 0.1       # smallest distance between members of one form (unit cube)
+    refine: 3         # more refinements of each admissible form, from further screened points
+    cases: [feedback, feedforward]
+    optimisation:     # a reduced budget of the single-objective search
+      starts: 2
+      screen: 30
+      seed: 11
+      pattern_search: {initial_step: 0.25, min_step: 1.0e-2, max_evaluations: 80}
+      nelder_mead: {max_evaluations: 30, xatol: 1.0e-3, fatol: 1.0e-5}
 
 # DOE (Section 4): optimal Latin hypercube over nine parameters, per-sample simulations
 doe:

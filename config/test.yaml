@@ -1,14 +1,15 @@
 # Small study for CI and tests: merged over config.yaml with --configfile config/test.yaml.
-calibration:
-  bounds:
-    P_m: [10.5, 30.0]
-    tau_valve: [0.0, 0.1]
-    sigma_m: [0.1, 0.2]
-    N_d: [10.0, 1000.0]
-  n_scan: 16
-  starts: 1
-  maxiter: 10
-  seed: 1
+identification:
+  search: {screen: 6, starts: 1, max_iterations: 2}
+  ensemble:
+    members: 2
+    refine: 1
+    optimisation:
+      starts: 1
+      screen: 4
+      seed: 11
+      pattern_search: {initial_step: 0.25, min_step: 0.1, max_evaluations: 8}
+      nelder_mead: {max_evaluations: 2}
 doe:
   n_samples: 40
   seed: 2024

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from gearwalk.calibration import fixed_inertias
+from gearwalk.identification import evaluate_values, fixed_inertias, _fixed_form
 from gearwalk.config import ConfigError, check_config
 from gearwalk.io import read_metadata
 from gearwalk.parameters import default_parameters, resolve
@@ -52,26 +52,59 @@ def test_cli_bad_input_fails_and_writes_nothing(tmp_path, arg, needle):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_config_baseline_matches_package_defaults():
-    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+def _merged(*names):
+    cfg = {}
+    for n in names:
+        for k, v in yaml.safe_load((ROOT / "config" / n).read_text()).items():
+            cfg[k] = {**cfg.get(k, {}), **v} if isinstance(v, dict) else v
+    return cfg
+
+
+def test_table2_calibration_config_is_the_package_defaults():
+    # the first study's model: the package defaults, reachable as a named config
+    cfg = _merged("config.yaml", "table2_calibration.yaml")
     d = default_parameters()
-    for k, v in cfg["model"].items():
+    for k, v in resolve(cfg["model"]).items():
         assert d[k] == v, k
     assert fixed_inertias(d) == pytest.approx({k: d[k] for k in ("J1", "J2", "J_wl")}, rel=1e-3)
-    assert d["P_m"] > 10.0  # the DOE's largest P_x
     check_config(cfg)
+
+
+def test_study_model_is_the_identified_form_and_meets_the_targets():
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    check_config(cfg)
+    model = resolve(cfg["model"])
+    assert model["P_m"] > 10.0  # the DOE's largest P_x
+    form = cfg["identification"]["forms"]["identified"]
+    for k, v in form["options"].items():
+        assert model[k] == v, k
+    for k, (lo, hi) in form["free"].items():
+        assert lo <= model[k] <= hi, k
+    # the config's (rounded) values meet every published target
+    scores, tables, _ = evaluate_values(_fixed_form("config", cfg["model"]), [{}])
+    assert scores[0]["meets"], scores[0]
+    assert scores[0]["n_met"] == 28
 
 
 @pytest.mark.parametrize("patch,needle", [
     ({"model": {"k_t": -1.0}}, "model: parameter 'k_t'"),
     ({"model": {"foo": 1.0}}, "unknown parameter 'foo'"),
-    ({"calibration": {"bounds": {"P_m": [30.0, 11.0]}}}, "calibration.bounds.P_m: range [30.0, 11.0] is inverted"),
-    ({"calibration": {"bounds": {"k_x": [1.0, 2.0]}}}, "calibration.bounds.k_x: unknown parameter"),
+    ({"identification": {"forms": {"x": {"free": {"P_m": [30.0, 11.0]}}}}},
+     "identification.forms.x.free.P_m: range [30.0, 11.0] is inverted"),
+    ({"identification": {"forms": {"x": {"free": {"k_x": [1.0, 2.0]}}}}},
+     "identification.forms.x.free.k_x: unknown parameter"),
+    ({"identification": {"forms": {"x": {"options": {"valve": "third"}, "free": {"P_m": [11.0, 12.0]}}}}},
+     "identification.forms.x.options: parameter 'valve'"),
+    ({"identification": {"forms": {"x": {"free": {"P_m": [11.0, 12.0]}, "start": {"P_m": 20.0}}}}},
+     "identification.forms.x.start.P_m: value 20.0 is outside its range"),
 ])
 def test_config_errors_name_the_key(patch, needle):
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     for sec, val in patch.items():
         cfg[sec] = {**cfg[sec], **val}
+        if sec == "identification":
+            cfg[sec]["forms"] = {**yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+                                 [sec]["forms"], **val["forms"]}
     with pytest.raises(ConfigError) as exc:
         check_config(cfg)
     assert needle in str(exc.value)

@@ -73,12 +73,21 @@ def study(tmp_path_factory):
 def test_all_outputs_exist(study):
     res = study / "results"
     for f in ["validation/baseline.parquet", "validation/table2.csv", "validation/fig4.png",
-              "validation/fig6.png", "validation/criteria.json", "calibration/calibration.json",
-              "calibration/residuals.csv", "calibration/history.parquet"]:
+              "validation/fig6.png", "validation/criteria.json", "identification/ranking.csv",
+              "identification/residuals.csv", "identification/summary.json",
+              "identification/table7_trend.png", "identification/ensemble/conclusions.csv",
+              "identification/forms/identified/history.parquet"]:
         assert (res / f).stat().st_size > 0, f
     t2 = pd.read_csv(res / "validation" / "table2.csv")
     assert list(t2["quantity"]) == ["x_f", "sigma_max", "lambda_max", "M_b_max"]
-    assert (t2["error_vs_paper_model_pct"].abs() < 10).all()
+    assert (t2["error_vs_paper_model_pct"].abs() < 5).all()
+    ranking = pd.read_csv(res / "identification" / "ranking.csv")
+    assert set(ranking["form"]) == {"first_study", "first_study_all", "touchdown",
+                                    "touchdown_scaled", "identified", "no_hysteresis"}
+    assert list(ranking["rank"]) == list(range(1, len(ranking) + 1))
+    summary = json.loads((res / "identification" / "summary.json").read_text())
+    assert summary["study_model"]["matches_form"] == ["identified"]
+    assert summary["study_model"]["meets"]
     assert (res / "benchmarks" / "validation.tsv").exists()
     assert (res / "logs" / "validation.log").exists()
 
@@ -89,7 +98,8 @@ def test_second_run_does_nothing(study):
 
 def test_model_change_reruns_dependent_stages(study):
     jobs = jobs_after(study, {"model": {"c_tx": 2000.0}})
-    assert jobs.get("validation") == 1 and jobs.get("calibrate") == 1
+    assert jobs.get("validation") == 1 and jobs.get("identify") == 1
+    assert "identify_form" not in jobs  # the forms do not depend on the study's model
     assert jobs.get("doe_chunk") == 2 and jobs.get("sensitivity") == 1
     assert "doe_sample" not in jobs  # the design does not depend on the baseline
 
@@ -175,8 +185,8 @@ def test_optimisation_settings_do_not_rerun_doe(study):
 
 
 @pytest.mark.parametrize("patch,needle", [
-    ({"calibration": {"bounds": {"P_m": [30.0, 10.5]}}},
-     "calibration.bounds.P_m: range [30.0, 10.5] is inverted"),
+    ({"identification": {"forms": {"touchdown": {"free": {"P_m": [30.0, 10.5]}}}}},
+     "identification.forms.touchdown.free.P_m: range [30.0, 10.5] is inverted"),
     ({"doe": {"ranges": {"K_I": [3000.0, 0.0]}}}, "doe.ranges.K_I: range [3000.0, 0.0] is inverted"),
     ({"doe": {"ranges": {"k_tx": [-1.0, 2.0]}}}, "doe.ranges.k_tx: parameter 'k_tx': value -1.0 is out of range"),
     ({"doe": {"ranges": {"K_x": [0.0, 2.0]}}}, "doe.ranges.K_x: unknown parameter 'K_x'"),
@@ -195,9 +205,9 @@ def test_report_names_every_table_and_figure(study):
     text = (study / "results" / "report" / "report.html").read_text()
     for name in ("Table 2", "Table 3", "Table 4", "Table 5", "Table 6", "Table 7", "Fig. 4",
                  "Fig. 6", "Fig. 8", "Fig. 9", "Fig. 10", "Fig. 12", "Sensitivity bars",
-                 "Where and why we differ", "Provenance", "calibration"):
+                 "Where and why we differ", "Provenance", "Identification"):
         assert name in text, name
-    assert text.count("data:image/png;base64,") == 9  # Figs. 4 6 8 9 10 12, bars, HV, heat map
+    assert text.count("data:image/png;base64,") == 10  # Figs. 4 6 8 9 10 12, bars, HV, heat map, trend
     assert "config sha256" in text and "git revision" in text
     assert "validation" in text and "nsga2" in text  # stage run times from the benchmarks
 

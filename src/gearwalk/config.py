@@ -51,6 +51,39 @@ def check_ranges(where: str, ranges: dict, model: dict | None = None) -> None:
                 raise ConfigError(f"{key}: end {v!r} gives an invalid model: {exc}") from None
 
 
+def check_identification(ident: dict, config: dict) -> None:
+    """Check the ``identification`` section: each form's options, free ranges and start."""
+    for name, spec in ident["forms"].items():
+        key = f"identification.forms.{name}"
+        options = spec.get("options") or {}
+        try:
+            resolve(options)
+        except ParameterError as exc:
+            raise ConfigError(f"{key}.options: {exc}") from None
+        overlap = sorted(set(options) & set(spec["free"]))
+        if overlap:
+            raise ConfigError(f"{key}: {', '.join(overlap)} both fixed in options and free; "
+                              "allowed: each parameter in one of the two")
+        check_ranges(f"{key}.free", spec["free"], options)
+        for k, v in (spec.get("start") or {}).items():
+            if k not in spec["free"]:
+                raise ConfigError(f"{key}.start.{k}: not a free parameter of the form; allowed: "
+                                  + ", ".join(spec["free"]))
+            lo, hi = spec["free"][k]
+            if not (isinstance(v, (int, float)) and lo <= v <= hi):
+                raise ConfigError(f"{key}.start.{k}: value {v!r} is outside its range "
+                                  f"[{lo}, {hi}]")
+        missing = sorted(set(spec.get("start") or {}) ^ set(spec["free"])) if spec.get("start") else []
+        if missing:
+            raise ConfigError(f"{key}.start: needs a value for every free parameter; missing "
+                              + ", ".join(missing))
+    cases = (config.get("optimisation") or {}).get("cases", {})
+    for c in ident["ensemble"]["cases"]:
+        if c not in cases:
+            raise ConfigError(f"identification.ensemble.cases: {c!r} is not an optimisation "
+                              f"case; allowed: {', '.join(cases)}")
+
+
 def check_config(config: dict) -> None:
     """Check a whole study configuration; raise :class:`ConfigError` on the first fault."""
     model = config.get("model", {})
@@ -62,8 +95,9 @@ def check_config(config: dict) -> None:
         settings_vector(config.get("criteria"))
     except ValueError as exc:
         raise ConfigError(f"criteria: {exc}") from None
-    if "calibration" in config:
-        check_ranges("calibration.bounds", config["calibration"]["bounds"], model)
+    ident = config.get("identification")
+    if ident:
+        check_identification(ident, config)
     doe = config.get("doe")
     if doe:
         check_ranges("doe.ranges", doe["ranges"], model)

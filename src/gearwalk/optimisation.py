@@ -33,7 +33,7 @@ from .paper import REFERENCES
 from .simulation import simulate_batch
 
 __all__ = ["Problem", "references_from", "evaluate", "pattern_search", "optimise",
-           "OptimisationResult", "CONSTRAINTS"]
+           "OptimisationResult", "CONSTRAINTS", "start_values"]
 
 CONSTRAINTS = ("g_x_f", "g_A_lambda", "g_A_lambda_hf", "g_A_Mb_hf")
 FAILED = 1.0e3
@@ -92,6 +92,31 @@ class Problem:
     def to_unit(self, x: dict):
         return np.array([(x[n] - self.variables[n][0]) / (self.variables[n][1] - self.variables[n][0])
                          for n in self.names])
+
+
+def start_values(case: dict, model: dict) -> dict:
+    """Start point of a case: its ``start`` values, else the baseline model's.
+
+    Parameters
+    ----------
+    case : dict
+        ``{"variables": {name: [low, high]}, "start": {name: value}}``.
+    model : dict
+        The resolved baseline parameter set.
+
+    Raises
+    ------
+    ValueError
+        When a variable has neither a start value nor a baseline value (``b``
+        of a step-target baseline).
+    """
+    start = {}
+    for k in case["variables"]:
+        v = (case.get("start") or {}).get(k, model[k])
+        if v is None:
+            raise ValueError(f"start.{k}: the baseline has no value; give a start value")
+        start[k] = float(v)
+    return start
 
 
 def constraint_values(df: pd.DataFrame, ref: dict) -> np.ndarray:

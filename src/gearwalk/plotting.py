@@ -266,3 +266,45 @@ def heatmap(grid, path):
     _save(fig, path)
     out = pd.concat({"lambda_max": lam, "x_f": xf, "status": st}, axis=1)
     return out
+
+
+def table7_trend(residuals, study=None, path=None):
+    """Fig. "Table 7 trend": lambda_max and x_f of the nine Table 7 designs against b.
+
+    Parameters
+    ----------
+    residuals : DataFrame
+        The identification's residuals in long form (``form design quantity paper
+        ours``); each form's best fit is drawn, the paper's values in black.
+    study : DataFrame, optional
+        The study model's residuals (drawn thick).
+    path : path-like
+        PNG to write.
+    """
+    from .paper import TABLE7
+
+    b = np.array([r[3] for r in TABLE7], dtype=float)
+    names = [f"table7_{i}" for i in range(1, 10)]
+    fig, ax = plt.subplots(1, 2, figsize=(13, 4.8))
+    for a, q, lab in [(ax[0], "lambda_max", r"$\lambda_{max}$ [rad]"), (ax[1], "x_f", r"$x_f$ [m]")]:
+        paper = [TABLE7[i][4 if q == "lambda_max" else 5] for i in range(9)]
+        a.plot(b, paper, "ko-", lw=2, ms=6, label="paper, Table 7", zorder=5)
+        frames = [(f, g) for f, g in residuals.groupby("form", sort=False)]
+        if study is not None:
+            frames.append(("study model", study))
+        for f, g in frames:
+            g = g[(g["quantity"] == q) & g["design"].isin(names)].set_index("design").loc[names]
+            style = dict(lw=2.5, marker="s") if f == "study model" else dict(lw=1.0, marker=".")
+            a.plot(b, g["ours"].to_numpy(dtype=float), label=f, **style)
+        a.set_xscale("log")
+        a.set_xticks(b, [f"{v:g}" for v in b], fontsize=8)
+        a.minorticks_off()
+        a.set_xlabel("feedforward pole b [rad/s] (Eq. 20)")
+        a.set_ylabel(lab)
+        a.grid(alpha=0.3, which="both")
+    ax[0].legend(fontsize=7)
+    ax[0].set_title("(a) peak gear-walk angle of the Table 7 designs", fontsize=10)
+    ax[1].set_title("(b) taxiing distance of the Table 7 designs", fontsize=10)
+    fig.suptitle("Table 7 trend: the paper's Pareto designs on each identified form")
+    fig.tight_layout()
+    _save(fig, path)

@@ -87,12 +87,17 @@ def differences(inp: dict) -> list[str]:
                f"the paper's model (largest: {worst['quantity']}). The calibration cannot match "
                "x_f and the 0.83 slip overshoot together: the overshoot needs a slow pressure "
                "path (valve lag), which also makes steady braking oscillate and lengthens x_f.")
-    cal = json.loads(Path(inp["calibration"]).read_text())
-    v = cal["values"]
-    for k, (lo, hi) in cal["bounds"].items():
-        if abs(v[k] - lo) < 1e-6 * max(1, abs(lo)) or abs(v[k] - hi) < 1e-6 * max(1, abs(hi)):
-            out.append(f"Calibration: {k} = {v[k]:.4g} sits on its bound [{lo}, {hi}]"
-                       + (" (the paper says sigma_m is about 0.15)." if k == "sigma_m" else "."))
+    summ = json.loads(Path(inp["ident_summary"]).read_text())
+    sm = summ["study_model"]
+    out.append(f"Identification: the study's model meets {sm['n_met']} of {sm['n_targets']} "
+               f"published targets (worst {sm['worst']}); Table 7 trend ratio {sm['ratio']:.3f} "
+               f"(paper 0.736), Spearman {sm['spearman']:.2f}. Of the paper's statements on "
+               f"amplitudes and feasibility it meets {sm['n_secondary_met']} of "
+               f"{sm['n_secondary']} (worst {sm['secondary_worst']}).")
+    best = summ["ranking"][0]
+    if best["at_bound"]:
+        out.append(f"Identification: {best['at_bound']} of the best form ({best['form']}) "
+                   "sits on its bound.")
     base = json.loads(Path(inp["baseline"]).read_text())["criteria"]
     out.append(f"STFT references of our baseline: A_lambda_max0 = {base['A_lambda_max']:.4f} rad "
                f"(paper {REFERENCES['A_lambda_max0']}), A_Mb_max0 = {base['A_Mb_max']:.0f} N m "
@@ -125,7 +130,8 @@ def build_report(inp: dict, out_path, config: dict, root=".") -> None:
     Parameters
     ----------
     inp : dict
-        Paths of the results: ``table2 baseline calibration calibration_residuals
+        Paths of the results: ``table2 baseline ident_ranking ident_summary ident_study
+        ident_trend ensemble
         fig4 fig6 sensitivity_table sensitivity_fits sensitivity_summary sensitivity_figure
         design optima (dict) tables4_6 fig8 front table7 hypervolume fig12 hv_figure grid
         heatmap heatmap_csv fig9 fig10 benchmarks (list)``.
@@ -151,16 +157,13 @@ def build_report(inp: dict, out_path, config: dict, root=".") -> None:
     h.append("<h3>Fig. 4: baseline response</h3>" + _img(inp["fig4"]))
     h.append("<h3>Fig. 6: STFT of gear walk and brake torque</h3>" + _img(inp["fig6"]))
 
-    cal = json.loads(Path(inp["calibration"]).read_text())
-    h.append("<h2>Unpublished parameters and their calibration</h2>")
-    h.append("<p>M_sm is Table 2's maximum torque; J1, J2 are slender-rod inertias, J_wl = J_w + "
-             "J_t (fixed). P_m, tau_valve, sigma_m, N_d are fitted to Table 2's x_f, sigma_max and "
-             "lambda_max by a seeded Latin-hypercube scan and Nelder-Mead (largest relative error "
-             "minimised). The config keeps them rounded; the calibration's own values:</p>")
-    cv = pd.DataFrame([{"parameter": k, "value": v, "bounds": str(cal["bounds"].get(k, "fixed"))}
-                       for k, v in cal["values"].items()])
-    h.append(_table(cv, 6))
-    h.append(_table(pd.read_csv(inp["calibration_residuals"])))
+    h.append("<h2>Identification of the unpublished parts (calibration)</h2>")
+    h.append("<p>Each model form (options and free unpublished values) is fitted to the 28 "
+             "published targets (Table 2 and the twelve designs of Tables 4-7); ranking:</p>")
+    h.append(_table(pd.read_csv(inp["ident_ranking"]).drop(columns=["description"])))
+    h.append("<h3>The study model's residuals</h3>" + _table(pd.read_csv(inp["ident_study"])))
+    h.append("<h3>Fig. Table 7 trend</h3>" + _img(inp["ident_trend"]))
+    h.append("<h3>Ensemble of admissible calibrations</h3>" + _table(pd.read_csv(inp["ensemble"])))
 
     design = json.loads(Path(inp["design"]).read_text())
     h.append("<h2>Table 3: sensitivity contributions [%]</h2>")

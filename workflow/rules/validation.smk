@@ -1,25 +1,3 @@
-rule calibrate:
-    output:
-        values=f"{RESULTS}/calibration/calibration.json",
-        residuals=f"{RESULTS}/calibration/residuals.csv",
-        history=f"{RESULTS}/calibration/history.parquet",
-    params:
-        model=MODEL,
-        settings=plain(config["calibration"]),
-    threads: workflow.cores
-    resources:
-        mem_mb=600,
-        runtime=3,
-    log:
-        f"{RESULTS}/logs/calibrate.log",
-    benchmark:
-        f"{RESULTS}/benchmarks/calibrate.tsv"
-    conda:
-        ENV
-    script:
-        "../scripts/calibrate.py"
-
-
 rule validation:
     output:
         series=f"{RESULTS}/validation/baseline.parquet",

@@ -17,6 +17,30 @@ definitions:
     items: {type: number}
     minItems: 2
     maxItems: 2
+  search:
+    type: object
+    properties:
+      screen: {type: integer, minimum: 1}
+      starts: {type: integer, minimum: 0}
+      spread: {type: number, minimum: 0}
+      max_iterations: {type: integer, minimum: 0}
+      fd_step: {type: number, exclusiveMinimum: 0, maximum: 0.5}
+      seed: {type: integer, minimum: 0}
+    additionalProperties: false
+  pattern_search:
+    type: object
+    properties:
+      initial_step: {type: number, exclusiveMinimum: 0, maximum: 1}
+      min_step: {type: number, exclusiveMinimum: 0}
+      max_evaluations: {type: integer, minimum: 1}
+    additionalProperties: false
+  nelder_mead:
+    type: object
+    properties:
+      max_evaluations: {type: integer, minimum: 0}
+      xatol: {type: number, exclusiveMinimum: 0}
+      fatol: {type: number, exclusiveMinimum: 0}
+    additionalProperties: false
 properties:
   model:
     type: object
@@ -30,16 +54,57 @@ properties:
       f_high: {type: number, minimum: 0}
       sigma_window: {type: number, exclusiveMinimum: 0}
     additionalProperties: false
-  calibration:
+  identification:
     type: object
     properties:
-      bounds:
+      tolerances:
         type: object
-        additionalProperties: {$ref: "#/definitions/range"}
-      n_scan: {type: integer, minimum: 1}
-      starts: {type: integer, minimum: 1}
-      maxiter: {type: integer, minimum: 1}
-      seed: {type: integer, minimum: 0}
+        properties:
+          table2: {type: number, exclusiveMinimum: 0}
+          x_f: {type: number, exclusiveMinimum: 0}
+          lambda_max: {type: number, exclusiveMinimum: 0}
+          spearman: {type: number, minimum: -1, maximum: 1}
+          ratio: {type: number, exclusiveMinimum: 0}
+        additionalProperties: false
+      search: {$ref: "#/definitions/search"}
+      forms:
+        type: object
+        minProperties: 1
+        additionalProperties:
+          type: object
+          properties:
+            description: {type: string}
+            targets: {enum: [all, table2]}
+            options: {type: object}
+            free:
+              type: object
+              minProperties: 1
+              additionalProperties: {$ref: "#/definitions/range"}
+            start: {type: object}
+            secondary_weight: {type: number, minimum: 0}
+            search: {$ref: "#/definitions/search"}
+          required: [free]
+          additionalProperties: false
+      ensemble:
+        type: object
+        properties:
+          members: {type: integer, minimum: 1}
+          spread: {type: number, minimum: 0}
+          refine: {type: integer, minimum: 0}
+          cases: {type: array, items: {type: string}}
+          optimisation:
+            type: object
+            properties:
+              starts: {type: integer, minimum: 1}
+              screen: {type: integer, minimum: 0}
+              seed: {type: integer, minimum: 0}
+              pattern_search: {$ref: "#/definitions/pattern_search"}
+              nelder_mead: {$ref: "#/definitions/nelder_mead"}
+            required: [starts, screen, seed, pattern_search, nelder_mead]
+            additionalProperties: false
+        required: [members, spread, refine, cases, optimisation]
+        additionalProperties: false
+    required: [tolerances, search, forms, ensemble]
     additionalProperties: false
   doe:
     type: object
@@ -70,20 +135,8 @@ properties:
       starts: {type: integer, minimum: 1}
       screen: {type: integer, minimum: 0}
       seed: {type: integer, minimum: 0}
-      pattern_search:
-        type: object
-        properties:
-          initial_step: {type: number, exclusiveMinimum: 0, maximum: 1}
-          min_step: {type: number, exclusiveMinimum: 0}
-          max_evaluations: {type: integer, minimum: 1}
-        additionalProperties: false
-      nelder_mead:
-        type: object
-        properties:
-          max_evaluations: {type: integer, minimum: 0}
-          xatol: {type: number, exclusiveMinimum: 0}
-          fatol: {type: number, exclusiveMinimum: 0}
-        additionalProperties: false
+      pattern_search: {$ref: "#/definitions/pattern_search"}
+      nelder_mead: {$ref: "#/definitions/nelder_mead"}
       cases:
         type: object
         properties:
@@ -116,4 +169,5 @@ properties:
       figure_design: {enum: [baseline, structure_feedback, feedback, feedforward, pareto]}
     required: [runways, sink_speeds, figure_design]
     additionalProperties: false
-required: [model, criteria, calibration, doe, sensitivity, optimisation, nsga2, robustness]
+required: [model, criteria, identification, doe, sensitivity, optimisation, nsga2, robustness]
+additionalProperties: false

@@ -18,7 +18,8 @@ default-resources:
   runtime: 5
 # threads per job on a node (the local default uses the machine's cores)
 set-threads:
-  calibrate: 8
+  identify_form: 8
+  identify_ensemble: 8
   doe_chunk: 4
   optimise: 8
   nsga2: 16
@@ -26,7 +27,10 @@ set-threads:
 # measured locally (results/benchmarks): peak RSS 175-433 MB per job, the longest job NSGA-II
 # at 82 s on 2 cores; each extra worker thread adds a ~15 MB simulation buffer
 set-resources:
-  calibrate:
+  identify_form:
+    mem_mb: 1000
+    runtime: 10
+  identify_ensemble:
     mem_mb: 1000
     runtime: 10
   doe_chunk:

@@ -1,0 +1,92 @@
+# Identification (issue 8): fit the unpublished parts and choose among model forms
+# against every published design -> response pair.
+IDENT = plain(config["identification"])
+FORMS = list(IDENT["forms"])
+IDENT_DIR = f"{RESULTS}/identification"
+
+
+rule identify_form:
+    output:
+        result=f"{IDENT_DIR}/forms/{{form}}/result.json",
+        residuals=f"{IDENT_DIR}/forms/{{form}}/residuals.csv",
+        secondary=f"{IDENT_DIR}/forms/{{form}}/secondary.csv",
+        history=f"{IDENT_DIR}/forms/{{form}}/history.parquet",
+    params:
+        form=lambda wc: IDENT["forms"][wc.form],
+        search=IDENT["search"],
+        tolerances=IDENT["tolerances"],
+    wildcard_constraints:
+        form="|".join(FORMS),
+    threads: workflow.cores
+    resources:
+        mem_mb=600,
+        runtime=5,
+    log:
+        f"{RESULTS}/logs/identify_form_{{form}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/identify_form_{{form}}.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/identify_form.py"
+
+
+rule identify_ensemble:
+    input:
+        results=expand(f"{IDENT_DIR}/forms/{{form}}/result.json", form=FORMS),
+        histories=expand(f"{IDENT_DIR}/forms/{{form}}/history.parquet", form=FORMS),
+    output:
+        members=f"{IDENT_DIR}/ensemble/members.csv",
+        designs=f"{IDENT_DIR}/ensemble/designs.csv",
+        cases=f"{IDENT_DIR}/ensemble/cases.csv",
+        conclusions=f"{IDENT_DIR}/ensemble/conclusions.csv",
+    params:
+        ensemble=IDENT["ensemble"],
+        cases=lambda wc: {c: plain(config["optimisation"]["cases"][c])
+                          for c in IDENT["ensemble"]["cases"]},
+        references=config["optimisation"]["references"],
+        penalty=config["optimisation"]["penalty"],
+        criteria=CRITERIA,
+        tolerances=IDENT["tolerances"],
+    threads: workflow.cores
+    resources:
+        mem_mb=600,
+        runtime=5,
+    log:
+        f"{RESULTS}/logs/identify_ensemble.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/identify_ensemble.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/identify_ensemble.py"
+
+
+rule identify:
+    input:
+        results=expand(f"{IDENT_DIR}/forms/{{form}}/result.json", form=FORMS),
+        residuals=expand(f"{IDENT_DIR}/forms/{{form}}/residuals.csv", form=FORMS),
+        secondary=expand(f"{IDENT_DIR}/forms/{{form}}/secondary.csv", form=FORMS),
+        conclusions=rules.identify_ensemble.output.conclusions,
+    output:
+        ranking=f"{IDENT_DIR}/ranking.csv",
+        residuals=f"{IDENT_DIR}/residuals.csv",
+        study=f"{IDENT_DIR}/study_model.csv",
+        summary=f"{IDENT_DIR}/summary.json",
+        trend=report(f"{IDENT_DIR}/table7_trend.png", caption="../report/figure.rst", category="Identification"),
+    params:
+        forms=FORMS,
+        model=MODEL,
+        tolerances=IDENT["tolerances"],
+    threads: workflow.cores
+    resources:
+        mem_mb=500,
+        runtime=2,
+    log:
+        f"{RESULTS}/logs/identify.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/identify.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/identify.py"

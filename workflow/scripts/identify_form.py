@@ -1,0 +1,26 @@
+"""One identification form: fit its free values to every published result."""
+
+import time
+
+from gearwalk.identification import Form, identify
+from gearwalk.io import setup_logging, write_csv, write_json, write_parquet
+
+sm = snakemake  # noqa: F821
+log = setup_logging(sm.log[0])
+spec = sm.params.form
+search = {**sm.params.search, **(spec.get("search") or {})}
+form = Form.from_config(sm.wildcards.form, spec)
+log.info("form %s: options %s, free %s, search %s", form.name, form.options,
+         form.free.to_dict(), search)
+t0 = time.perf_counter()
+res = identify(form, tolerances=sm.params.tolerances, threads=sm.threads, log=log, **search)
+out = {**res.to_dict(), "search": search, "wall_time_s": time.perf_counter() - t0}
+log.info("form %s: J %.4f (all targets %.4f), %d/%d targets met, meets %s, %d evaluations",
+         form.name, res.score["J"], res.score["J_all"], res.score["n_met"],
+         res.score["n_targets"], res.score["meets"], res.evaluations)
+write_json(out, sm.output.result)
+write_csv(res.residuals, sm.output.residuals, index=False, float_format="%.6g")
+write_csv(res.secondary, sm.output.secondary, index=False, float_format="%.6g")
+write_parquet(res.history, sm.output.history,
+              metadata={"stage": "identify_form", "form": form.name, "free": form.free.to_dict(),
+                        "options": form.options})
