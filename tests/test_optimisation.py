@@ -1,16 +1,23 @@
 """Single-objective search, constraint handling, NSGA-II resumption."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
+import yaml
 
 import gearwalk as gw
 from gearwalk.optimisation import FAILED, Problem, evaluate, optimise, references_from
 from gearwalk.pareto import run_nsga2
 
+# the study's (identified) model
+MODEL = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "config.yaml")
+                       .read_text())["model"]
+
 
 @pytest.fixture(scope="module")
 def refs():
-    return references_from("self", gw.criteria(gw.simulate()))
+    return references_from("self", gw.criteria(gw.simulate(MODEL)))
 
 
 def test_references_self_and_paper(refs):
@@ -22,7 +29,7 @@ def test_references_self_and_paper(refs):
 
 
 def test_failed_run_is_infeasible_not_a_crash(refs):
-    pr = Problem({"k_lambda": [1.0, 1746000.0]}, {"c_lambda": 0.0}, refs)
+    pr = Problem({"k_lambda": [1.0, 1746000.0]}, {**MODEL, "c_lambda": 0.0}, refs)
     rec = evaluate(pr, np.array([[0.0], [1.0]]), "test")
     assert list(rec["status"]) == ["diverged", "ok"]
     assert rec["penalised"].iloc[0] == FAILED
@@ -31,7 +38,7 @@ def test_failed_run_is_infeasible_not_a_crash(refs):
 
 
 def test_penalty_is_lambda_ratio_when_feasible(refs):
-    pr = Problem({"K_D": [0.0, 30.0]}, {"K_I": 0.0, "K_p": 50.0}, refs)
+    pr = Problem({"K_D": [0.0, 30.0]}, {**MODEL, "K_I": 0.0, "K_p": 50.0}, refs)
     rec = evaluate(pr, np.array([[0.9]]), "test").iloc[0]
     g = rec[["g_x_f", "g_A_lambda", "g_A_lambda_hf", "g_A_Mb_hf"]].to_numpy(dtype=float)
     expect = rec["lambda_max"] / refs["lambda_max0"] + 10.0 * np.maximum(g, 0).sum()
@@ -40,7 +47,7 @@ def test_penalty_is_lambda_ratio_when_feasible(refs):
 
 
 def test_optimise_finds_a_feasible_improvement(refs):
-    pr = Problem({"K_p": [10.0, 2000.0], "K_I": [0.0, 3000.0], "K_D": [0.0, 30.0]}, {}, refs)
+    pr = Problem({"K_p": [10.0, 2000.0], "K_I": [0.0, 3000.0], "K_D": [0.0, 30.0]}, MODEL, refs)
     res = optimise(pr, {"K_p": 105.0, "K_I": 2000.0, "K_D": 1.0},
                    pattern={"max_evaluations": 80, "initial_step": 0.25},
                    nelder_mead={"max_evaluations": 20})
@@ -50,7 +57,7 @@ def test_optimise_finds_a_feasible_improvement(refs):
     best = res.history[res.history["feasible"]]["lambda_max"].min()
     assert res.criteria["lambda_max"] == best
     # the same settings give the same result
-    pr2 = Problem(pr.variables, {}, refs)
+    pr2 = Problem(pr.variables, MODEL, refs)
     res2 = optimise(pr2, {"K_p": 105.0, "K_I": 2000.0, "K_D": 1.0},
                     pattern={"max_evaluations": 80, "initial_step": 0.25},
                     nelder_mead={"max_evaluations": 20})
@@ -58,7 +65,7 @@ def test_optimise_finds_a_feasible_improvement(refs):
 
 
 def test_screened_starts_are_spread_out(refs):
-    pr = Problem({"K_p": [10.0, 2000.0], "K_D": [0.0, 30.0]}, {"K_I": 0.0}, refs)
+    pr = Problem({"K_p": [10.0, 2000.0], "K_D": [0.0, 30.0]}, {**MODEL, "K_I": 0.0}, refs)
     res = optimise(pr, {"K_p": 105.0, "K_D": 1.0}, pattern={"max_evaluations": 12},
                    nelder_mead={"max_evaluations": 0}, starts=4, screen=40, seed=2)
     assert (res.history["stage"] == "screening").sum() == 40
@@ -78,12 +85,12 @@ def test_nsga2_resumes_to_the_same_front(refs, tmp_path):
     v = {"K_p": [10.0, 2000.0], "K_I": [0.0, 3000.0], "K_D": [0.0, 30.0], "b": [2.0, 1000.0]}
     center = {"K_p": 55.0, "K_I": 0.0, "K_D": 5.6, "b": 3.6}
     kw = dict(pop_size=10, generations=5, seed=4, init_spread=0.2, x_f_limit=1.25)
-    full = run_nsga2(Problem(v, {"t_max": 30.0}, refs), center, **kw)
+    full = run_nsga2(Problem(v, {**MODEL, "t_max": 30.0}, refs), center, **kw)
     ck = tmp_path / "ck.pkl"
     with pytest.raises(KeyboardInterrupt):
-        run_nsga2(Problem(v, {"t_max": 30.0}, refs), center, checkpoint=ck, stop_after=2, **kw)
+        run_nsga2(Problem(v, {**MODEL, "t_max": 30.0}, refs), center, checkpoint=ck, stop_after=2, **kw)
     assert ck.exists()
-    resumed = run_nsga2(Problem(v, {"t_max": 30.0}, refs), center, checkpoint=ck, **kw)
+    resumed = run_nsga2(Problem(v, {**MODEL, "t_max": 30.0}, refs), center, checkpoint=ck, **kw)
     assert resumed.resumed_from == 2
     cols = ["K_p", "K_I", "K_D", "b", "x_f", "lambda_max"]
     assert len(full.front) > 0
@@ -93,8 +100,8 @@ def test_nsga2_resumes_to_the_same_front(refs, tmp_path):
     assert not ck.exists()
     # a checkpoint of other settings is not used
     with pytest.raises(KeyboardInterrupt):
-        run_nsga2(Problem(v, {"t_max": 30.0}, refs), center, checkpoint=ck, stop_after=1, **kw)
-    other = run_nsga2(Problem(v, {"t_max": 30.0}, refs), center, checkpoint=ck,
+        run_nsga2(Problem(v, {**MODEL, "t_max": 30.0}, refs), center, checkpoint=ck, stop_after=1, **kw)
+    other = run_nsga2(Problem(v, {**MODEL, "t_max": 30.0}, refs), center, checkpoint=ck,
                       **{**kw, "seed": 5})
     assert other.resumed_from == 0
     # the front is non-dominated and feasible

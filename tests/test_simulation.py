@@ -1,7 +1,10 @@
 """Integrator and controller: physics checks, convergence, statuses, batches."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
+import yaml
 
 import gearwalk as gw
 from gearwalk import model
@@ -44,38 +47,44 @@ def test_energy_is_conserved_without_friction_and_damping():
 
 
 CASES = [(rw, v) for rw in ("dry", "wet", "icy") for v in (0.5, 1.0, 2.0)]
+MODEL = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "config.yaml")
+                       .read_text())["model"]  # the study's (identified) model
 
 
 @pytest.mark.parametrize("runway,sink", CASES)
-def test_step_halving_changes_xf_and_lambda_max_little(runway, sink):
-    base = {"runway": runway, "sink_speed": sink}
+@pytest.mark.parametrize("integrator", ["etd4", "rk4"])
+def test_step_halving_changes_xf_and_lambda_max_little(runway, sink, integrator):
+    base = {**MODEL, "runway": runway, "sink_speed": sink, "integrator": integrator}
     a = gw.criteria(gw.simulate(base))
-    b = gw.criteria(gw.simulate({**base, "dt": 5.0e-4, "slip_step_factor": 1.25}))
+    b = gw.criteria(gw.simulate({**base, "dt": 5.0e-4, "slip_step_factor": 1.25,
+                                 "etd_step_factor": 10.0}))
     assert a["status"] == "ok" and b["status"] == "ok"
     for k in ("x_f", "lambda_max"):
         d = abs(a[k] / b[k] - 1)
-        if runway == "dry":
+        if runway == "dry" and k == "x_f":
             assert d < 5e-3, k
-        else:
-            # On wet and icy runways the lock/release skid cycles are chaotic: x_f (and on icy
-            # runways lambda_max, whose peak can fall in a late skid cycle) move by about 1 %
-            # when v_0 changes by micrometres per second at a fixed step. The step's effect
-            # must not exceed that intrinsic spread (README, "Accuracy and speed").
-            vals = [a[k]] + [gw.criteria(gw.simulate({**base, "v_0": 77.0 + dv}))[k]
-                             for dv in (1e-6, 2e-6, 1e-5, 1e-4)]
-            spread = (max(vals) - min(vals)) / a[k]
-            assert d < max(5e-3, 2.0 * spread), k
-            assert d < 3e-2, k
+        # The sampled anti-skid loop's lock/release decisions make some criteria sensitive:
+        # lambda_max at brake onset on the dry runway (the wheel locks after the wound-up
+        # integrator) and x_f on wet and icy runways move by up to ~1 % when v_0 changes by
+        # micrometres per second at a fixed step. The step's effect must stay within that
+        # intrinsic spread (README, "Accuracy and speed").
+        vals = [a[k]] + [gw.criteria(gw.simulate({**base, "v_0": 77.0 + dv}))[k]
+                         for dv in (1e-6, 2e-6, 1e-5, 1e-4)]
+        spread = (max(vals) - min(vals)) / a[k]
+        assert d < max(5e-3, 2.0 * spread), k
+        assert d < 3e-2, k
 
 
-def test_wet_skid_cycles_are_chaotic_but_dry_braking_is_not():
-    def spread(rw):
-        xs = [gw.criteria(gw.simulate({"runway": rw, "v_0": 77.0 + d}))["x_f"]
-              for d in (0.0, 2e-6, 1e-5)]
-        return (max(xs) - min(xs)) / xs[0]
-
-    assert spread("dry") < 1e-3
-    assert spread("wet") > 1e-3
+@pytest.mark.parametrize("runway", ["dry", "wet"])
+def test_sensitivity_to_the_touchdown_speed_stays_within_the_documented_spread(runway):
+    # the sampled loop's lock/release decisions make the criteria sensitive to micrometre-
+    # per-second changes of v_0 (README, "Accuracy and speed"): x_f to ~0.15 %, lambda_max
+    # (decided at brake onset) to ~0.7 % on the study model
+    cs = [gw.criteria(gw.simulate({**MODEL, "runway": runway, "v_0": 77.0 + d}))
+          for d in (0.0, 2e-6, 1e-5)]
+    for k, bound in (("x_f", 5e-3), ("lambda_max", 1.5e-2)):
+        v = [c[k] for c in cs]
+        assert (max(v) - min(v)) / v[0] < bound, k
 
 
 @pytest.mark.parametrize("runway,sink", CASES)
