@@ -9,7 +9,9 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/validation.smk"
 include: "workflow/rules/identification.smk"
 include: "workflow/rules/doe.smk"
+include: "workflow/rules/sensitivity.smk"
 include: "workflow/rules/optimisation.smk"
+include: "workflow/rules/pareto.smk"
 include: "workflow/rules/robustness.smk"
 include: "workflow/rules/report.smk"
 
@@ -20,7 +22,7 @@ rule all:
         rules.validation.output,
         rules.identify.output,
         rules.sensitivity.output,
-        rules.fig8.output,
+        rules.optima.output,
         rules.fig12.output,
         rules.robustness.output,
         rules.report.output,

@@ -18,7 +18,7 @@ import numpy as np
 
 import gearwalk as gw
 from gearwalk.parameters import pack, resolve
-from gearwalk.simulation import N_COL, _n_rows, _run
+from gearwalk.simulation import N_COL, n_rows, run_packed
 
 
 @numba.njit(cache=True)
@@ -49,7 +49,7 @@ def main():
     # 1. one baseline run on one core
     params = resolve()
     p = pack(params)
-    rec = np.empty((_n_rows(params), N_COL))
+    rec = np.empty((n_rows(params), N_COL))
     cpus = sorted(os.sched_getaffinity(0))
     per_cpu = {}
     ref = {}
@@ -59,7 +59,7 @@ def main():
         ts, rs = [], []
         for _ in range(reps):  # interleaved with the reference workload on the same core
             t = time.perf_counter()
-            rows, st, steps = _run(p, rec)
+            rows, st, steps = run_packed(p, rec)
             ts.append(time.perf_counter() - t)
             t = time.perf_counter()
             reference_work(200000)

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from gearwalk.identification import evaluate_values, fixed_inertias, _fixed_form
+from gearwalk.identification import evaluate_values, fixed_inertias, fixed_form
 from gearwalk.config import ConfigError, check_config
 from gearwalk.io import read_metadata
 from gearwalk.parameters import default_parameters, resolve
@@ -81,7 +81,7 @@ def test_study_model_is_the_identified_form_and_meets_the_targets():
     for k, (lo, hi) in form["free"].items():
         assert lo <= model[k] <= hi, k
     # the config's (rounded) values meet every published target
-    scores, tables, _ = evaluate_values(_fixed_form("config", cfg["model"]), [{}])
+    scores, tables, _ = evaluate_values(fixed_form("config", cfg["model"]), [{}])
     assert scores[0]["meets"], scores[0]
     assert scores[0]["n_met"] == 28
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import gearwalk as gw
-from gearwalk.criteria import C_AL, C_ALHF, C_ALMAX, C_AMBHF, C_LAM, C_TLAM, N_CRIT, criteria_kernel, settings_vector
+from gearwalk.performance import C_AL, C_ALHF, C_ALMAX, C_AMBHF, C_LAM, C_TLAM, N_CRIT, criteria_kernel, settings_vector
 
 
 @pytest.mark.parametrize("k", [3, 5, 8, 20, 100])

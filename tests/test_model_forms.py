@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import gearwalk as gw
-from gearwalk.parameters import ParameterError, _second_order_valve, resolve
+from gearwalk.parameters import ParameterError, second_order_valve, resolve
 
 T_BRAKE = 1.0
 
@@ -22,7 +22,7 @@ def run(**over):
 
 
 def k_brake(r):
-    return int(round(r.params["t_brake"] / r.params["dt_ctrl"]))
+    return r.brake_index
 
 
 def gated(df, r):
@@ -148,7 +148,7 @@ def test_first_order_valve_is_the_exact_hold_discretisation():
 
 def test_second_order_valve_matches_the_continuous_step_response():
     w, z, dt = 60.0, 0.5, 1.0e-3
-    a00, a01, a10, a11, b0, b1 = _second_order_valve(w, z, dt)
+    a00, a01, a10, a11, b0, b1 = second_order_valve(w, z, dt)
     x, v = 0.0, 0.0
     t = np.arange(1, 301) * dt
     wd = w * math.sqrt(1 - z * z)

@@ -115,7 +115,7 @@ def test_no_derivative_kick_at_brake_onset():
     r = gw.simulate({"K_D": 30.0, "tau_valve": 0.0})
     df = r.to_frame()
     p = r.params
-    k = int(round(p["t_brake"] / p["dt_ctrl"]))
+    k = r.brake_index
     e = df["sigma_ref"].iloc[k] - df["sigma"].iloc[k]
     expect = min(max(p["K_p"] * e + p["K_I"] * e * p["dt_ctrl"], 0.0), p["P_m"])
     assert df["P_cmd"].iloc[k] == pytest.approx(expect)

@@ -171,7 +171,7 @@ def test_optimisation_outputs(study):
 def test_case_bounds_change_reruns_that_case_and_its_users(study):
     jobs = jobs_after(study, {"optimisation": {"cases": {"feedback": {"variables": {"K_D": [0.0, 20.0]}}}}})
     # the identification's ensemble re-optimises the feedback case on each calibration
-    assert jobs == {"optimise": 1, "fig8": 1, "fig12": 1, "robustness": 1, "report": 1,
+    assert jobs == {"optimise": 1, "optima": 1, "fig12": 1, "robustness": 1, "report": 1,
                     "identify_ensemble": 1, "identify": 1}
 
 

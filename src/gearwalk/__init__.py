@@ -2,7 +2,7 @@
 
 from . import _cache  # noqa: F401  (must precede every compiled module)
 
-from .criteria import CRITERIA, criteria, stft_amplitude
+from .performance import CRITERIA, criteria, stft_amplitude
 from .parameters import PARAMETERS, ParameterError, default_parameters, resolve
 from .simulation import COLUMNS, STATUS, SimulationResult, simulate, simulate_batch
 

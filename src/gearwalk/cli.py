@@ -38,7 +38,7 @@ def parse_set(items) -> dict:
 def _cmd_simulate(args) -> int:
     overrides = parse_set(args.set)
     resolve(overrides)  # validate before anything is computed or written
-    from .criteria import CRITERIA_UNITS, criteria
+    from .performance import CRITERIA_UNITS, criteria
     from .simulation import COLUMN_UNITS, simulate
 
     result = simulate(overrides)

@@ -8,8 +8,8 @@ start, before any job runs.
 
 from __future__ import annotations
 
-from .criteria import settings_vector
-from .parameters import PARAMETERS, ParameterError, _check_value, resolve
+from .performance import settings_vector
+from .parameters import PARAMETERS, ParameterError, check_value, resolve
 
 
 class ConfigError(ValueError):
@@ -38,7 +38,7 @@ def check_ranges(where: str, ranges: dict, model: dict | None = None) -> None:
         lo, hi = rng
         for v in (lo, hi):
             try:
-                _check_value(name, v, PARAMETERS[name])
+                check_value(name, v, PARAMETERS[name])
             except ParameterError as exc:
                 raise ConfigError(f"{key}: {exc}") from None
         if not lo < hi:

@@ -27,6 +27,7 @@ of the nine Table 7 ``lambda_max`` with the paper's is at least 0.9.
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -41,6 +42,8 @@ from .simulation import simulate_batch
 __all__ = ["published_designs", "DEFAULT_TOLERANCES", "Form", "FormResult", "score",
            "residual_table", "secondary_table", "identify", "evaluate_values", "FAILED_J",
            "fixed_inertias", "select_ensemble", "ensemble_study", "gather"]
+
+log = logging.getLogger(__name__)
 
 FAILED_J = 1.0e3
 TABLE2_QUANTITIES = ("x_f", "sigma_max", "lambda_max", "M_b_max")
@@ -390,11 +393,10 @@ class FormResult:
 class _Evaluator:
     """Batched evaluation of unit-cube points of a form, with a history."""
 
-    def __init__(self, form, tolerances, threads, log=None):
+    def __init__(self, form, tolerances, threads):
         self.form = form
         self.tol = tolerances
         self.threads = threads
-        self.log = log
         self.records = []
         self.best = (np.inf, None, None, None, None)
         self.designs = published_designs()
@@ -436,7 +438,7 @@ class _Evaluator:
 
 
 def _levenberg_marquardt(ev: _Evaluator, u0, max_iterations=20, fd_step=0.01, tol=1e-4,
-                         phase="refine", log=None):
+                         phase="refine"):
     """Bounded Levenberg-Marquardt on the normalised residuals in the unit cube.
 
     Each iteration evaluates the forward-difference Jacobian (``n`` perturbed
@@ -482,8 +484,7 @@ def _levenberg_marquardt(ev: _Evaluator, u0, max_iterations=20, fd_step=0.01, to
             u, J = trials[k][1], float(Jt[k])
             r = zt[k]
             mu = max(trials[k][0] * 0.3, 1e-6)
-            if log:
-                log.info("%s: iteration %d, J %.4f, step %.3g", phase, it + 1, J, du)
+            log.info("%s: iteration %d, J %.4f, step %.3g", phase, it + 1, J, du)
             if du < 1e-4:
                 break
         else:
@@ -495,7 +496,7 @@ def _levenberg_marquardt(ev: _Evaluator, u0, max_iterations=20, fd_step=0.01, to
 
 def identify(form: Form, screen: int = 200, starts: int = 3, spread: float = 0.2,
              max_iterations: int = 20, fd_step: float = 0.01, seed: int = 1,
-             tolerances=None, threads=None, log=None) -> FormResult:
+             tolerances=None, threads=None) -> FormResult:
     """Fit a form's free values to the published results.
 
     Parameters
@@ -517,18 +518,16 @@ def identify(form: Form, screen: int = 200, starts: int = 3, spread: float = 0.2
     tolerances : dict, optional
         Overrides of :data:`DEFAULT_TOLERANCES`.
     threads : int, optional
-    log : logging.Logger, optional
 
     Returns
     -------
     FormResult
     """
-    ev = _Evaluator(form, tolerances, threads, log)
+    ev = _Evaluator(form, tolerances, threads)
     d = len(form.free)
     U = qmc.LatinHypercube(d=d, seed=seed).random(screen)
     J, _, _ = ev(U, "screening")
-    if log:
-        log.info("form %s: screened %d points, best J %.4f", form.name, screen, float(J.min()))
+    log.info("form %s: screened %d points, best J %.4f", form.name, screen, float(J.min()))
     points = [form.free.unit_of(form.start)] if form.start else []
     for i in np.argsort(J, kind="stable"):
         if len(points) >= starts + bool(form.start) or J[i] >= FAILED_J:
@@ -536,10 +535,8 @@ def identify(form: Form, screen: int = 200, starts: int = 3, spread: float = 0.2
         if all(np.linalg.norm(U[i] - q) >= spread for q in points):
             points.append(U[i])
     for k, u0 in enumerate(points):
-        u, Jk = _levenberg_marquardt(ev, u0, max_iterations, fd_step, phase=f"refine {k + 1}",
-                                     log=log)
-        if log:
-            log.info("form %s: refinement %d/%d ends at J %.4f", form.name, k + 1, len(points), Jk)
+        u, Jk = _levenberg_marquardt(ev, u0, max_iterations, fd_step, phase=f"refine {k + 1}")
+        log.info("form %s: refinement %d/%d ends at J %.4f", form.name, k + 1, len(points), Jk)
     J_best, u_best, s_best, t_best, sec_best = ev.best
     values = form.free.values_of(u_best)
     hist = ev.history
@@ -550,7 +547,7 @@ def identify(form: Form, screen: int = 200, starts: int = 3, spread: float = 0.2
 
 def refine_more(form: Form, history: pd.DataFrame, n: int = 3, spread: float = 0.2,
                 max_iterations: int = 12, fd_step: float = 0.01, tolerances=None,
-                threads=None, log=None) -> pd.DataFrame:
+                threads=None) -> pd.DataFrame:
     """Independent fits of a form: refinements from more of its screened points.
 
     The ``n`` best screened points (``phase == "screening"``) that lie at least
@@ -563,7 +560,7 @@ def refine_more(form: Form, history: pd.DataFrame, n: int = 3, spread: float = 0
     DataFrame
         The new evaluations (``phase`` = ``ensemble refine <k>``).
     """
-    ev = _Evaluator(form, tolerances, threads, log)
+    ev = _Evaluator(form, tolerances, threads)
     names = list(form.free.names)
     U = form.free.to_unit(history[names].to_numpy(dtype=float))
     phase = history["phase"].astype(str)
@@ -578,8 +575,7 @@ def refine_more(form: Form, history: pd.DataFrame, n: int = 3, spread: float = 0
         if all(np.linalg.norm(U[i] - q) >= spread for q in used):
             used.append(U[i])
             k += 1
-            _levenberg_marquardt(ev, U[i], max_iterations, fd_step,
-                                 phase=f"ensemble refine {k}", log=log)
+            _levenberg_marquardt(ev, U[i], max_iterations, fd_step, phase=f"ensemble refine {k}")
     return ev.history
 
 
@@ -654,7 +650,8 @@ class EnsembleStudy:
     conclusions: pd.DataFrame
 
 
-def _fixed_form(name: str, model: dict) -> Form:
+def fixed_form(name: str, model: dict) -> Form:
+    """A form with nothing free: ``model`` as it stands (to score a given parameter set)."""
     return Form(name, dict(model), Bounds((), (), ()))
 
 
@@ -681,7 +678,7 @@ def _paper_effects() -> dict:
 
 def ensemble_study(members: list, cases: dict, settings: dict, references: str = "self",
                    penalty: float = 10.0, criteria_settings=None, tolerances=None,
-                   threads=None, log=None) -> EnsembleStudy:
+                   threads=None) -> EnsembleStudy:
     """Evaluate the published designs and re-run single-objective cases on each member.
 
     Parameters
@@ -700,7 +697,6 @@ def ensemble_study(members: list, cases: dict, settings: dict, references: str =
     criteria_settings : dict, optional
     tolerances : dict, optional
     threads : int, optional
-    log : logging.Logger, optional
 
     Returns
     -------
@@ -713,7 +709,7 @@ def ensemble_study(members: list, cases: dict, settings: dict, references: str =
     effects = []
     for i, m in enumerate(members, start=1):
         label = f"{i}: {m['form']}"
-        form = _fixed_form(label, m["model"])
+        form = fixed_form(label, m["model"])
         _, tables, _ = evaluate_values(form, [{}], tolerances, designs, threads)
         table = tables[0].assign(member=label)
         drows.append(table)
@@ -735,9 +731,8 @@ def ensemble_study(members: list, cases: dict, settings: dict, references: str =
                           "feasible": res.feasible, "evaluations": len(res.history),
                           **res.variables})
             eff[f"{case} optimisation: lambda_max improvement [%]"] = imp
-            if log:
-                log.info("member %s, case %s: lambda_max -%.1f %%, x_f %.1f m, feasible %s",
-                         label, case, imp, res.criteria["x_f"], res.feasible)
+            log.info("member %s, case %s: lambda_max -%.1f %%, x_f %.1f m, feasible %s",
+                     label, case, imp, res.criteria["x_f"], res.feasible)
         effects.append(eff)
     paper = {**_paper_effects(), **{f"{c} optimisation: lambda_max improvement [%]":
                                     OPTIMA[c]["improvement"] for c in cases if c in OPTIMA}}
@@ -813,7 +808,7 @@ def gather(results: list, residuals: dict, secondary: dict, model: dict,
                                              kind="stable").reset_index(drop=True)
     ranking.insert(0, "rank", np.arange(1, len(ranking) + 1))
     long = pd.concat([df.assign(form=f) for f, df in residuals.items()], ignore_index=True)
-    study = _fixed_form("study model", model)
+    study = fixed_form("study model", model)
     scores, tables, secs = evaluate_values(study, [{}], tolerances, threads=threads)
     matches = [r["form"] for r in results if _matches(model, r["model"])]
     summary = {"ranking": ranking.to_dict("records"), "best_form": ranking["form"].iloc[0],

@@ -1,24 +1,52 @@
-"""Parquet and JSON I/O with provenance metadata, written atomically.
+"""Parquet and JSON I/O with provenance metadata, written atomically and verified on read.
 
 Every Parquet file carries a ``gearwalk`` entry in its schema metadata: a JSON
 object with the package version, column units, and whatever the stage adds
 (the baseline parameter set, the constraint references, ...). Files are written
 to a temporary name and renamed, so a failed stage leaves nothing half-written.
+
+Integrity: pages are written with CRC checksums, which pyarrow verifies on
+read, and the metadata holds a SHA-256 ``digest`` of the columns (names, types,
+values) and of the rest of the metadata. :func:`read_parquet` recomputes it, so
+a truncated file or a single flipped byte anywhere in the data or the metadata
+raises :class:`ResultFileError` naming the file instead of flowing on.
 """
 
 from __future__ import annotations
 
+import contextlib
+import hashlib
 import json
 import logging
 import os
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
 META_KEY = b"gearwalk"
+
+
+class ResultFileError(ValueError):
+    """A result file that is missing, unreadable, corrupt or inconsistent."""
+
+
+def _digest(df: pd.DataFrame, meta: dict) -> str:
+    """SHA-256 of the columns (names, dtypes, values) and of ``meta`` (without ``digest``)."""
+    h = hashlib.sha256()
+    h.update(json.dumps({k: v for k, v in meta.items() if k != "digest"}, sort_keys=True,
+                        default=str).encode())
+    for c in df.columns:
+        col = df[c]
+        h.update(f"\0{c}\0{col.dtype}\0".encode())
+        if col.dtype.kind in "biufcmM":
+            h.update(np.ascontiguousarray(col.to_numpy()).tobytes())
+        else:
+            h.update("\0".join("\x01" if v is None else repr(v) for v in col.tolist()).encode())
+    return h.hexdigest()
 
 
 def _version() -> str:
@@ -27,46 +55,95 @@ def _version() -> str:
     return __version__
 
 
-def _tmp(path: Path) -> Path:
-    return path.with_name(f".{path.name}.tmp{os.getpid()}")
+@contextlib.contextmanager
+def atomic_path(path):
+    """Yield a temporary name beside ``path``; rename it to ``path`` on success.
+
+    The folder is created; on an exception the temporary file is removed and
+    ``path`` is left as it was, so a failed write never leaves a half-written
+    or stray file.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}{path.suffix}")
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
 
 
 def write_parquet(df: pd.DataFrame, path, units: dict | None = None,
                   metadata: dict | None = None) -> None:
-    """Write ``df`` to ``path`` with units and provenance in the schema metadata."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    table = pa.Table.from_pandas(df.reset_index(drop=True), preserve_index=False)
+    """Write ``df`` to ``path`` with units and provenance in the schema metadata.
+
+    ``units`` add to (or override) the registry's (:data:`gearwalk.units.UNITS`).
+    """
+    from .units import units_of
+
+    df = df.reset_index(drop=True)
+    table = pa.Table.from_pandas(df, preserve_index=False)
     meta = {"package": "gearwalk", "version": _version(),
-            "units": {k: v for k, v in (units or {}).items() if k in df.columns}}
+            "units": {**units_of(df.columns),
+                      **{k: v for k, v in (units or {}).items() if k in df.columns}}}
     meta.update(metadata or {})
+    meta = json.loads(json.dumps(meta, default=str))  # as it will read back
+    meta["digest"] = _digest(table.to_pandas(), meta)
     old = table.schema.metadata or {}
-    table = table.replace_schema_metadata({**old, META_KEY: json.dumps(meta, default=str)})
-    tmp = _tmp(path)
-    pq.write_table(table, tmp)
-    os.replace(tmp, path)
+    table = table.replace_schema_metadata({**old, META_KEY: json.dumps(meta)})
+    with atomic_path(path) as tmp:
+        pq.write_table(table, tmp, write_page_checksum=True)
 
 
-def read_parquet(path) -> pd.DataFrame:
-    """Read a Parquet file; its gearwalk metadata is put in ``df.attrs``."""
-    df = pd.read_parquet(path)
-    df.attrs.update(read_metadata(path))
+def read_parquet(path, verify: bool = True) -> pd.DataFrame:
+    """Read a Parquet file, verified; its gearwalk metadata is put in ``df.attrs``.
+
+    Raises
+    ------
+    ResultFileError
+        When the file is missing, unreadable, fails a page checksum, or its
+        content does not match the digest written with it.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ResultFileError(f"{path}: no such file")
+    try:
+        table = pq.read_table(path, page_checksum_verification=True)
+        raw = (table.schema.metadata or {}).get(META_KEY)
+        meta = json.loads(raw) if raw is not None else {}
+        df = table.to_pandas()
+    except Exception as exc:  # pyarrow raises several types for broken files
+        raise ResultFileError(f"{path}: unreadable or corrupt Parquet file ({exc})") from None
+    if verify and "digest" in meta and _digest(df, meta) != meta["digest"]:
+        raise ResultFileError(f"{path}: content does not match its digest (the file is "
+                              "corrupt or was changed after it was written)")
+    df.attrs.update(meta)
     return df
 
 
 def read_metadata(path) -> dict:
-    """The ``gearwalk`` metadata of a Parquet file (empty dict if none)."""
-    meta = pq.read_schema(path).metadata or {}
-    return json.loads(meta[META_KEY]) if META_KEY in meta else {}
+    """The ``gearwalk`` metadata of a Parquet file (empty dict if none), not verified.
+
+    Raises
+    ------
+    ResultFileError
+        When the file is missing or not a readable Parquet file.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ResultFileError(f"{path}: no such file")
+    try:
+        meta = pq.read_schema(path).metadata or {}
+        return json.loads(meta[META_KEY]) if META_KEY in meta else {}
+    except Exception as exc:
+        raise ResultFileError(f"{path}: unreadable Parquet metadata ({exc})") from None
 
 
 def write_json(obj, path) -> None:
     """Write ``obj`` as indented JSON, atomically."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = _tmp(path)
-    tmp.write_text(json.dumps(obj, indent=2, sort_keys=True, default=float) + "\n")
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps(obj, indent=2, sort_keys=True, default=float) + "\n")
 
 
 def read_json(path):
@@ -76,15 +153,25 @@ def read_json(path):
 
 def write_csv(df: pd.DataFrame, path, **kw) -> None:
     """Write a CSV atomically."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = _tmp(path)
-    df.to_csv(tmp, **kw)
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        df.to_csv(tmp, **kw)
+
+
+def write_text(text: str, path) -> None:
+    """Write a text file atomically."""
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
 
 
 def setup_logging(logfile=None, name="gearwalk") -> logging.Logger:
-    """Log INFO to ``logfile`` (and warnings to stderr); return the logger."""
+    """Log INFO of the package's loggers to ``logfile`` and to stderr; return the logger.
+
+    The package's modules log to ``logging.getLogger(__name__)`` (children of
+    ``gearwalk``), so configuring ``gearwalk`` once covers them all. An
+    uncaught exception is logged too (``sys.excepthook``), so its traceback
+    reaches the rule's log file and not only the terminal.
+    ``GEARWALK_PROGRESS=0`` keeps the terminal to warnings.
+    """
     logger = logging.getLogger(name)
     logger.setLevel(logging.INFO)
     logger.handlers.clear()
@@ -98,4 +185,10 @@ def setup_logging(logfile=None, name="gearwalk") -> logging.Logger:
     sh.setFormatter(fmt)
     sh.setLevel(logging.INFO if os.environ.get("GEARWALK_PROGRESS", "1") != "0" else logging.WARNING)
     logger.addHandler(sh)
+    logger.propagate = False
+
+    def hook(kind, value, tb):
+        logger.error("uncaught exception", exc_info=(kind, value, tb))
+
+    sys.excepthook = hook
     return logger

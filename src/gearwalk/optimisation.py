@@ -23,17 +23,24 @@ evaluation with the lowest ``lambda_max`` over both stages.
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
 from scipy.optimize import minimize
+from scipy.stats import qmc
 
-from .paper import REFERENCES
+from .bounds import Bounds
+from .io import read_json, write_json
+from .paper import OPTIMA, REFERENCES
+from .performance import CRITERIA
 from .simulation import simulate_batch
 
+log = logging.getLogger(__name__)
+
 __all__ = ["Problem", "references_from", "evaluate", "pattern_search", "optimise",
-           "OptimisationResult", "CONSTRAINTS", "start_values"]
+           "OptimisationResult", "read_optimum", "CONSTRAINTS", "start_values"]
 
 CONSTRAINTS = ("g_x_f", "g_A_lambda", "g_A_lambda_hf", "g_A_Mb_hf")
 FAILED = 1.0e3
@@ -81,17 +88,18 @@ class Problem:
     records: list = field(default_factory=list)
 
     @property
+    def bounds(self) -> Bounds:
+        return Bounds.from_dict(self.variables)
+
+    @property
     def names(self):
         return list(self.variables)
 
     def to_physical(self, U):
-        lo = np.array([self.variables[n][0] for n in self.names], dtype=float)
-        hi = np.array([self.variables[n][1] for n in self.names], dtype=float)
-        return lo + np.clip(np.atleast_2d(U), 0.0, 1.0) * (hi - lo)
+        return self.bounds.from_unit(U)
 
     def to_unit(self, x: dict):
-        return np.array([(x[n] - self.variables[n][0]) / (self.variables[n][1] - self.variables[n][0])
-                         for n in self.names])
+        return self.bounds.unit_of(x)
 
 
 def start_values(case: dict, model: dict) -> dict:
@@ -153,7 +161,7 @@ def evaluate(problem: Problem, U, stage: str) -> pd.DataFrame:
 
 
 def pattern_search(problem: Problem, u0, initial_step=0.125, min_step=1.0e-3,
-                   max_evaluations=400, log=None):
+                   max_evaluations=400):
     """Generalised pattern search with a complete, batched 2n-point poll.
 
     Returns
@@ -188,7 +196,7 @@ def pattern_search(problem: Problem, u0, initial_step=0.125, min_step=1.0e-3,
             step = min(2.0 * step, 0.5)
         else:
             step *= 0.5
-        if log and it % 5 == 0:
+        if it % 5 == 0:
             log.info("pattern search: iteration %d, %d evaluations, step %.4g, F %.5f", it, evals,
                      step, F)
     return u, F, step
@@ -207,24 +215,109 @@ class OptimisationResult:
     feasible : bool
         Whether the optimum satisfies Eqs. 15-18.
     references : dict
-        Constraint references used.
+        Constraint references used (with ``lambda_max0``).
     history : DataFrame
-        Every evaluation, with its ``stage``.
+        Every evaluation, with its ``stage`` (empty when read back from JSON).
     starts : list of dict
         The pattern-search start points (physical values).
+    case : str
+        The case's name.
+    baseline : dict
+        The baseline's ``x_f`` and ``lambda_max``.
     """
 
     variables: dict
     criteria: dict
     feasible: bool
     references: dict
-    history: pd.DataFrame
+    history: pd.DataFrame = field(repr=False, default_factory=pd.DataFrame)
     starts: list = field(default_factory=list)
+    case: str = ""
+    baseline: dict = field(default_factory=dict)
+
+    @property
+    def improvement(self) -> float:
+        """Reduction of ``lambda_max`` against the baseline's [%]."""
+        return 100.0 * (1.0 - self.criteria["lambda_max"] / self.references["lambda_max0"])
+
+    def to_dict(self) -> dict:
+        """The ``optimum.json`` record (everything but the history)."""
+        return {"case": self.case, "variables": self.variables, "criteria": self.criteria,
+                "feasible": self.feasible, "references": self.references,
+                "start": self.starts[0] if self.starts else {}, "starts": self.starts,
+                "lambda_improvement_pct": self.improvement, "evaluations": len(self.history),
+                "baseline": self.baseline, "paper": OPTIMA.get(self.case)}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "OptimisationResult":
+        return cls(d["variables"], d["criteria"], d["feasible"], d["references"],
+                   pd.DataFrame(), d.get("starts", []), d.get("case", ""), d.get("baseline", {}))
+
+    def write(self, path) -> None:
+        """Write ``optimum.json``."""
+        write_json(self.to_dict(), path)
+
+
+def read_optimum(path) -> OptimisationResult:
+    """Read an :class:`OptimisationResult` written by :meth:`OptimisationResult.write`."""
+    return OptimisationResult.from_dict(read_json(path))
+
+
+def _start_points(problem: Problem, start: dict, starts: int, seed: int, screen: int) -> list:
+    """The given start and ``starts - 1`` more: the best screened LHS points, spread out."""
+    points = [problem.to_unit(start)]
+    if starts <= 1:
+        return points
+    d = len(points[0])
+    if screen <= 0:
+        return points + list(qmc.LatinHypercube(d=d, seed=seed).random(starts - 1))
+    U = qmc.LatinHypercube(d=d, seed=seed).random(screen)
+    F = evaluate(problem, U, "screening")["penalised"].to_numpy()
+    # best first, but at least 0.25 (unit cube) from every start already taken
+    for i in np.argsort(F, kind="stable"):
+        if len(points) >= starts:
+            break
+        if all(np.linalg.norm(U[i] - q) >= 0.25 for q in points):
+            points.append(U[i])
+    log.info("screening: %d points, best F %.5f", screen, float(F.min()))
+    return points
+
+
+def _nelder_mead(problem: Problem, u, step: float, nm: dict) -> None:
+    """Bounded Nelder-Mead from ``u`` with a simplex of twice the final pattern step."""
+    size = max(2.0 * step, 0.02)
+    simplex = np.vstack([u] + [np.clip(u + size * e, 0, 1) if u[i] + size <= 1 else
+                               np.clip(u - size * e, 0, 1)
+                               for i, e in enumerate(np.eye(len(u)))])
+
+    def fun(v):
+        return float(evaluate(problem, v[None, :], "nelder_mead")["penalised"].iloc[0])
+
+    minimize(fun, u, method="Nelder-Mead", bounds=[(0.0, 1.0)] * len(u),
+             options={"maxfev": int(nm["max_evaluations"]), "xatol": nm["xatol"],
+                      "fatol": nm["fatol"], "initial_simplex": simplex})
+
+
+def _best(problem: Problem, points) -> OptimisationResult:
+    """The feasible evaluation with the lowest lambda_max (else the lowest penalised F)."""
+    hist = pd.concat(problem.records, ignore_index=True)
+    feas = hist[hist["feasible"]]
+    best = (feas.loc[feas["lambda_max"].idxmin()] if len(feas)
+            else hist.loc[hist["penalised"].idxmin()])
+    variables = {n: float(best[n]) for n in problem.names}
+    crit = {k: float(best[k]) for k in CRITERIA}
+    crit["status"] = best["status"]
+    log.info("optimum: %s, lambda_max %.5f, x_f %.2f, feasible %s (%d evaluations)",
+             variables, crit["lambda_max"], crit["x_f"], bool(len(feas)), len(hist))
+    start_points = [dict(zip(problem.names, map(float, x)))
+                    for x in problem.to_physical(np.array(points))]
+    return OptimisationResult(variables, crit, bool(len(feas)), dict(problem.references), hist,
+                              start_points)
 
 
 def optimise(problem: Problem, start: dict, pattern: dict | None = None,
              nelder_mead: dict | None = None, starts: int = 1, seed: int = 0,
-             screen: int = 0, log=None) -> OptimisationResult:
+             screen: int = 0) -> OptimisationResult:
     """Pattern search then Nelder-Mead from ``start`` (physical values).
 
     With ``starts > 1`` the pattern search also runs from ``starts - 1`` more
@@ -241,18 +334,16 @@ def optimise(problem: Problem, start: dict, pattern: dict | None = None,
         Variables, baseline and references.
     start : dict
         Start values of every variable.
+    pattern : dict, optional
+        ``initial_step``, ``min_step``, ``max_evaluations`` of the pattern search.
+    nelder_mead : dict, optional
+        ``max_evaluations``, ``xatol``, ``fatol`` of Nelder-Mead.
     starts : int
         Pattern-search starts: the given one plus ``starts - 1`` others.
     seed : int
         Seed of the screening design (or of the extra starts).
     screen : int
         Size of the screening design the extra starts are chosen from (0: none).
-    pattern : dict, optional
-        ``initial_step``, ``min_step``, ``max_evaluations`` of the pattern search.
-    nelder_mead : dict, optional
-        ``max_evaluations``, ``xatol``, ``fatol`` of Nelder-Mead.
-    log : logging.Logger, optional
-        Progress messages.
 
     Returns
     -------
@@ -261,57 +352,15 @@ def optimise(problem: Problem, start: dict, pattern: dict | None = None,
     pattern = {"initial_step": 0.125, "min_step": 1.0e-3, "max_evaluations": 400,
                **(pattern or {})}
     nm = {"max_evaluations": 200, "xatol": 1.0e-3, "fatol": 1.0e-5, **(nelder_mead or {})}
-    points = [problem.to_unit(start)]
-    if starts > 1:
-        from scipy.stats import qmc
-
-        d = len(points[0])
-        if screen > 0:
-            U = qmc.LatinHypercube(d=d, seed=seed).random(screen)
-            F = evaluate(problem, U, "screening")["penalised"].to_numpy()
-            # best first, but at least 0.25 (unit cube) from every start already taken
-            for i in np.argsort(F, kind="stable"):
-                if len(points) >= starts:
-                    break
-                if all(np.linalg.norm(U[i] - q) >= 0.25 for q in points):
-                    points.append(U[i])
-            if log:
-                log.info("screening: %d points, best F %.5f", screen, float(F.min()))
-        else:
-            points += list(qmc.LatinHypercube(d=d, seed=seed).random(starts - 1))
+    points = _start_points(problem, start, starts, seed, screen)
     best_ps = None
     for k, u0 in enumerate(points):
-        u, F, step = pattern_search(problem, u0, log=log, **pattern)
-        if log:
-            log.info("pattern search %d/%d done: F %.5f, step %.4g, %d evaluations so far", k + 1,
-                     len(points), F, step, sum(len(r) for r in problem.records))
+        u, F, step = pattern_search(problem, u0, **pattern)
+        log.info("pattern search %d/%d done: F %.5f, step %.4g, %d evaluations so far", k + 1,
+                 len(points), F, step, sum(len(r) for r in problem.records))
         if best_ps is None or F < best_ps[1]:
             best_ps = (u, F, step)
     u, F, step = best_ps
     if nm["max_evaluations"] > 0:
-        size = max(2.0 * step, 0.02)
-        simplex = np.vstack([u] + [np.clip(u + size * e, 0, 1) if u[i] + size <= 1 else
-                                   np.clip(u - size * e, 0, 1)
-                                   for i, e in enumerate(np.eye(len(u)))])
-
-        def fun(v):
-            return float(evaluate(problem, v[None, :], "nelder_mead")["penalised"].iloc[0])
-
-        minimize(fun, u, method="Nelder-Mead", bounds=[(0.0, 1.0)] * len(u),
-                 options={"maxfev": int(nm["max_evaluations"]), "xatol": nm["xatol"],
-                          "fatol": nm["fatol"], "initial_simplex": simplex})
-    hist = pd.concat(problem.records, ignore_index=True)
-    feas = hist[hist["feasible"]]
-    best = (feas.loc[feas["lambda_max"].idxmin()] if len(feas)
-            else hist.loc[hist["penalised"].idxmin()])
-    from .criteria import CRITERIA
-
-    variables = {n: float(best[n]) for n in problem.names}
-    crit = {k: float(best[k]) for k in CRITERIA}
-    crit["status"] = best["status"]
-    if log:
-        log.info("optimum: %s, lambda_max %.5f, x_f %.2f, feasible %s (%d evaluations)",
-                 variables, crit["lambda_max"], crit["x_f"], bool(len(feas)), len(hist))
-    start_points = [dict(zip(problem.names, map(float, x))) for x in problem.to_physical(np.array(points))]
-    return OptimisationResult(variables, crit, bool(len(feas)), dict(problem.references), hist,
-                              start_points)
+        _nelder_mead(problem, u, step, nm)
+    return _best(problem, points)

@@ -55,29 +55,6 @@ TABLE7 = [
 ]
 
 
-def table2(ours: dict) -> pd.DataFrame:
-    """Table 2 with our baseline beside the paper's two models.
-
-    Parameters
-    ----------
-    ours : dict
-        Our criteria (keys ``x_f sigma_max lambda_max M_b_max``).
-
-    Returns
-    -------
-    DataFrame
-        Rows per quantity; columns ``unit``, ``paper_model``,
-        ``paper_prototype``, ``this_model``, ``error_vs_paper_model_pct``.
-    """
-    rows = []
-    for q, ref in TABLE2.items():
-        v = float(ours[q])
-        rows.append({"quantity": q, "unit": ref["unit"], "paper_model": ref["model"],
-                     "paper_prototype": ref["prototype"], "this_model": v,
-                     "error_vs_paper_model_pct": 100.0 * (v / ref["model"] - 1.0)})
-    return pd.DataFrame(rows)
-
-
 def table3() -> pd.DataFrame:
     """The paper's Table 3 as a DataFrame (percent; ``average`` column last)."""
     return pd.DataFrame(TABLE3, index=[*TABLE3_RESPONSES, "average"]).T

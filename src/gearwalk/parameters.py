@@ -21,8 +21,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 __all__ = [
+    "brake_index",
     "ParameterError",
     "PARAMETERS",
     "RUNWAYS",
@@ -181,6 +183,13 @@ def choice_code(name: str, value: str) -> float:
     return float(PARAMETERS[name].choices.index(value))
 
 
+@njit(cache=True)
+def brake_index(t_brake, dt_ctrl):
+    """Index of the controller period at brake onset, ``round(t_brake / dt_ctrl)``
+    (used by the kernels, the criteria and the plots alike)."""
+    return int(round(t_brake / dt_ctrl))
+
+
 def default_parameters() -> dict:
     """Return a fresh dict of every parameter at its default value."""
     return {k: s.default for k, s in PARAMETERS.items()}
@@ -204,7 +213,7 @@ def _allowed(spec: Spec) -> str:
     return txt
 
 
-def _check_value(name: str, value, spec: Spec):
+def check_value(name: str, value, spec: Spec):
     if spec.kind == "choice":
         if value not in spec.choices:
             raise ParameterError(f"parameter {name!r}: value {value!r} is not allowed; "
@@ -253,7 +262,7 @@ def resolve(overrides: dict | None = None) -> dict:
                                  + ", ".join(PARAMETERS))
         params[name] = value
     for name, spec in PARAMETERS.items():
-        params[name] = _check_value(name, params[name], spec)
+        params[name] = check_value(name, params[name], spec)
     if not params["P_0"] < params["P_x"] < params["P_m"]:
         raise ParameterError(
             f"parameters 'P_0', 'P_x', 'P_m': need P_0 < P_x < P_m so that the brake "
@@ -276,7 +285,7 @@ def resolve(overrides: dict | None = None) -> dict:
     return params
 
 
-def _second_order_valve(omega: float, zeta: float, dt: float) -> np.ndarray:
+def second_order_valve(omega: float, zeta: float, dt: float) -> np.ndarray:
     """Exact zero-order-hold discretisation of P'' + 2 zeta omega P' + omega^2 P = omega^2 u.
 
     Returns ``[a00, a01, a10, a11, b0, b1]`` of ``x_{k+1} = A x_k + B u_k``
@@ -308,6 +317,6 @@ def pack(params: dict) -> np.ndarray:
     p[INDEX["mu_D"]], p[INDEX["mu_C"]], p[INDEX["mu_B"]] = D, C, B
     p[INDEX["kappa"]] = 2.0 if params["kinetic_energy"] == "paper" else 1.0
     if params["valve"] == "second_order":
-        p[INDEX["v2_a00"]:INDEX["v2_b1"] + 1] = _second_order_valve(
+        p[INDEX["v2_a00"]:INDEX["v2_b1"] + 1] = second_order_valve(
             params["omega_valve"], params["zeta_valve"], params["dt_ctrl"])
     return p

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
+import logging
 import pickle
 from dataclasses import dataclass
 from pathlib import Path
@@ -32,20 +32,22 @@ from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.core.problem import Problem as PymooProblem
 from pymoo.indicators.hv import HV
 
+from .io import atomic_path
 from .optimisation import FAILED, Problem, evaluate
 
 __all__ = ["run_nsga2", "ParetoResult"]
+
+log = logging.getLogger(__name__)
 
 HV_REF = (1.2, 1.2)
 
 
 class _Moo(PymooProblem):
-    def __init__(self, problem: Problem, log=None, n_gen=0, x_f_limit=None):
+    def __init__(self, problem: Problem, n_gen=0, x_f_limit=None):
         super().__init__(n_var=len(problem.names), n_obj=2,
                          n_ieq_constr=3 if x_f_limit is None else 4, xl=0.0, xu=1.0)
         self.problem = problem
         self.x_f_limit = x_f_limit
-        self.log = log
         self.n_gen = n_gen
         self.calls = 0
 
@@ -62,14 +64,10 @@ class _Moo(PymooProblem):
         G[~ok] = FAILED
         out["F"] = F
         out["G"] = G
-        if self.log and (self.calls % 10 == 0 or self.calls == 1):
-            self.log.info("NSGA-II: generation %d of %d evaluated (%d runs, %d feasible)",
-                          self.calls, self.n_gen, len(rec), int(rec["feasible"].sum()))
-
-    def __getstate__(self):  # the logger is not pickled
-        d = dict(self.__dict__)
-        d["log"] = None
-        return d
+        out["evaluation"] = rec["evaluation"].to_numpy()  # kept per individual by pymoo
+        if self.calls % 10 == 0 or self.calls == 1:
+            log.info("NSGA-II: generation %d of %d evaluated (%d runs, %d feasible)",
+                     self.calls, self.n_gen, len(rec), int(rec["feasible"].sum()))
 
 
 @dataclass
@@ -111,9 +109,56 @@ def _hv(opt, refs):
     return float(HV(ref_point=np.array(HV_REF))(Fn)), int(len(F))
 
 
+def _load_checkpoint(ckpt: Path | None, stamp: str):
+    """The checkpoint's state if it exists, is readable and is for these settings."""
+    if not ckpt or not ckpt.exists():
+        return None
+    try:
+        with open(ckpt, "rb") as fh:
+            state = pickle.load(fh)
+    except Exception as exc:  # a torn or foreign file: start afresh
+        log.info("checkpoint %s unreadable (%s): starting afresh", ckpt, exc)
+        return None
+    if state.get("stamp") != stamp:
+        log.info("checkpoint %s is for other settings: starting afresh", ckpt)
+        return None
+    return state
+
+
+def _fresh(problem, center, pop_size, generations, seed, init_spread, x_f_limit):
+    """A new NSGA-II around ``center``."""
+    rng = np.random.default_rng(seed)
+    c = problem.to_unit(center)
+    X0 = np.clip(c + init_spread * (2.0 * rng.random((pop_size, len(c))) - 1.0), 0.0, 1.0)
+    X0[0] = np.clip(c, 0.0, 1.0)
+    algorithm = NSGA2(pop_size=pop_size, sampling=X0, eliminate_duplicates=True)
+    algorithm.setup(_Moo(problem, generations, x_f_limit), termination=("n_gen", generations),
+                    seed=seed, verbose=False)
+    return algorithm
+
+
+def _save_checkpoint(ckpt: Path, stamp, algorithm, problem, hv_rows) -> None:
+    with atomic_path(ckpt) as tmp, open(tmp, "wb") as fh:
+        pickle.dump({"stamp": stamp, "algorithm": algorithm, "np_random": np.random.get_state(),
+                     "records": problem.records, "hv": hv_rows}, fh)
+
+
+def _front(algorithm, evals: pd.DataFrame) -> pd.DataFrame:
+    """The feasible members of the final non-dominated set, looked up by evaluation id."""
+    opt = algorithm.opt
+    if opt is None or not len(opt):
+        return pd.DataFrame(columns=evals.columns)
+    feas = np.all(opt.get("G") <= 0.0, axis=1)
+    ids = opt.get("evaluation")[feas].astype(int)
+    front = evals.set_index("evaluation", drop=False).loc[ids].reset_index(drop=True)
+    front = front.drop_duplicates(subset=[c for c in evals.columns if c not in
+                                          ("evaluation", "stage", "run_time")])
+    return front.sort_values("x_f").reset_index(drop=True)
+
+
 def run_nsga2(problem: Problem, center: dict, pop_size: int = 80, generations: int = 200,
               seed: int = 1, init_spread: float = 0.1, x_f_limit: float | None = None,
-              checkpoint=None, stop_after=None, log=None) -> ParetoResult:
+              checkpoint=None, stop_after=None) -> ParetoResult:
     """NSGA-II on ``[x_f, lambda_max]`` with Eqs. 16-18 as constraints.
 
     Parameters
@@ -133,8 +178,6 @@ def run_nsga2(problem: Problem, center: dict, pop_size: int = 80, generations: i
         File to checkpoint every generation to and resume from.
     stop_after : int, optional
         Stop (raise ``KeyboardInterrupt``) after this generation: for testing resumption.
-    log : logging.Logger, optional
-        Progress messages.
 
     Returns
     -------
@@ -146,69 +189,29 @@ def run_nsga2(problem: Problem, center: dict, pop_size: int = 80, generations: i
                 "init_spread": init_spread, "x_f_limit": x_f_limit}
     stamp = _hash(settings)
     ckpt = Path(checkpoint) if checkpoint else None
-    state = None
-    if ckpt and ckpt.exists():
-        try:
-            with open(ckpt, "rb") as fh:
-                state = pickle.load(fh)
-            if state.get("stamp") != stamp:
-                if log:
-                    log.info("checkpoint %s is for other settings: starting afresh", ckpt)
-                state = None
-        except Exception as exc:  # a torn or foreign file: start afresh
-            if log:
-                log.info("checkpoint %s unreadable (%s): starting afresh", ckpt, exc)
-            state = None
-    hv_rows = []
+    state = _load_checkpoint(ckpt, stamp)
     if state is None:
-        rng = np.random.default_rng(seed)
-        c = problem.to_unit(center)
-        X0 = np.clip(c + init_spread * (2.0 * rng.random((pop_size, len(c))) - 1.0), 0.0, 1.0)
-        X0[0] = np.clip(c, 0.0, 1.0)
-        algorithm = NSGA2(pop_size=pop_size, sampling=X0, eliminate_duplicates=True)
-        algorithm.setup(_Moo(problem, log, generations, x_f_limit),
-                        termination=("n_gen", generations),
-                        seed=seed, verbose=False)
-        resumed = 0
+        algorithm = _fresh(problem, center, pop_size, generations, seed, init_spread, x_f_limit)
+        hv_rows = []
     else:
         algorithm = state["algorithm"]
         np.random.set_state(state["np_random"])
         problem.records[:] = state["records"]
         algorithm.problem.problem = problem
-        algorithm.problem.log = log
         hv_rows = state["hv"]
-        resumed = len(hv_rows)
-        if log:
-            log.info("resuming NSGA-II from generation %d of %d", resumed, generations)
+        log.info("resuming NSGA-II from generation %d of %d", len(hv_rows), generations)
+    resumed = len(hv_rows)
     while algorithm.has_next():
         algorithm.next()
         gen = len(hv_rows) + 1
         hv, nf = _hv(algorithm.opt, problem.references)
         hv_rows.append({"generation": gen, "hypervolume": hv, "n_front": nf})
         if ckpt:
-            tmp = ckpt.with_name(f".{ckpt.name}.tmp{os.getpid()}")
-            ckpt.parent.mkdir(parents=True, exist_ok=True)
-            with open(tmp, "wb") as fh:
-                pickle.dump({"stamp": stamp, "algorithm": algorithm, "np_random": np.random.get_state(),
-                             "records": problem.records, "hv": hv_rows}, fh)
-            os.replace(tmp, ckpt)
+            _save_checkpoint(ckpt, stamp, algorithm, problem, hv_rows)
         if stop_after is not None and gen >= stop_after:
             raise KeyboardInterrupt(f"stopped after generation {gen} (stop_after)")
     evals = pd.concat(problem.records, ignore_index=True)
-    opt = algorithm.opt
-    front = pd.DataFrame(columns=evals.columns)
-    if opt is not None and len(opt):
-        U = opt.get("X")
-        feas = np.all(opt.get("G") <= 0.0, axis=1)
-        X = problem.to_physical(U[feas])
-        rows = []
-        for x in X:
-            match = np.all(np.isclose(evals[problem.names].to_numpy(dtype=float), x, rtol=0,
-                                      atol=1e-12), axis=1)
-            rows.append(evals[match].iloc[-1])
-        if rows:
-            front = pd.DataFrame(rows).drop_duplicates(subset=problem.names)
-            front = front.sort_values("x_f").reset_index(drop=True)
+    front = _front(algorithm, evals)
     if ckpt and ckpt.exists():
         ckpt.unlink()
     return ParetoResult(front, evals, pd.DataFrame(hv_rows), resumed)

@@ -14,16 +14,17 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from .criteria import stft_amplitude  # noqa: E402
+from .performance import stft_amplitude  # noqa: E402
 
 
 def _save(fig, path):
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp.png")
-    fig.savefig(tmp, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    tmp.replace(path)
+    from .io import atomic_path
+
+    try:
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=110, bbox_inches="tight", format=Path(path).suffix[1:] or "png")
+    finally:
+        plt.close(fig)
 
 
 def fig4(series: dict, path, title="Fig. 4: baseline (this model)"):
@@ -209,7 +210,7 @@ def fig12(front, optima: dict, baseline: dict, path):
     a.plot(front["x_f"], front["lambda_max"], "o-", ms=4, label=f"NSGA-II front ({len(front)})")
     a.plot(baseline["x_f"], baseline["lambda_max"], "k*", ms=14, label="baseline")
     for (case, opt), m in zip(optima.items(), ["s", "^", "D"]):
-        a.plot(opt["criteria"]["x_f"], opt["criteria"]["lambda_max"], m, ms=9, label=case)
+        a.plot(opt.criteria["x_f"], opt.criteria["lambda_max"], m, ms=9, label=case)
     a.set_xlabel("x_f [m]")
     a.set_ylabel("lambda_max [rad]")
     a.set_title("this model", fontsize=10)

@@ -208,8 +208,6 @@ def build_report(inp: dict, out_path, config: dict, root=".") -> None:
                  f"job wall time)</h3>" + _table(st, 4))
     h.append("<h3>Configuration</h3><pre>" + html.escape(json.dumps(config, indent=1)) + "</pre>")
     h.append("<p>Sections: " + ", ".join(SECTIONS) + ".</p></body></html>")
-    out_path = Path(out_path)
-    out_path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out_path.with_name(f".{out_path.name}.tmp")
-    tmp.write_text("\n".join(h))
-    tmp.replace(out_path)
+    from .io import write_text
+
+    write_text("\n".join(h), out_path)

@@ -23,13 +23,18 @@ import pandas as pd
 from numba import njit
 from scipy.stats import qmc
 
-__all__ = ["random_lhs", "optimal_lhs", "design_metrics", "scale", "Design"]
+from .bounds import Bounds
+
+__all__ = ["random_lhs", "optimal_lhs", "design_metrics", "Design"]
 
 
-def random_lhs(n: int, d: int, rng: np.random.Generator) -> np.ndarray:
-    """A random Latin hypercube in the unit cube at cell centres, shape (n, d)."""
-    levels = (np.arange(n) + 0.5) / n
-    return np.column_stack([rng.permutation(levels) for _ in range(d)])
+def random_lhs(n: int, d: int, seed: int) -> np.ndarray:
+    """A random Latin hypercube in the unit cube at cell centres, shape (n, d).
+
+    scipy's unscrambled ``LatinHypercube`` (one permutation of the levels
+    ``(i + 1/2)/n`` per column, from ``numpy.random.default_rng(seed)``).
+    """
+    return qmc.LatinHypercube(d=d, scramble=False, seed=seed).random(n)
 
 
 @njit(cache=True)
@@ -134,20 +139,25 @@ def design_metrics(X: np.ndarray, p: float = 50.0) -> dict:
 
 @dataclass
 class Design:
-    """A design in unit-cube and physical coordinates, with its quality metrics."""
+    """A design in unit-cube and physical coordinates, with its quality metrics.
+
+    Attributes
+    ----------
+    unit : ndarray, shape (n, d)
+        The design in the unit cube.
+    samples : DataFrame
+        ``sample_id`` and the physical values.
+    metrics, reference : dict
+        :func:`design_metrics` of the design and of the plain random LHS it started from.
+    bounds : Bounds
+        The ranges, in the column order.
+    """
 
     unit: np.ndarray
     samples: pd.DataFrame
     metrics: dict
     reference: dict
-
-
-def scale(unit: np.ndarray, ranges: dict) -> pd.DataFrame:
-    """Map unit-cube columns to ``ranges`` (``{name: [low, high]}``, in order)."""
-    names = list(ranges)
-    lo = np.array([ranges[n][0] for n in names], dtype=float)
-    hi = np.array([ranges[n][1] for n in names], dtype=float)
-    return pd.DataFrame(lo + unit * (hi - lo), columns=names)
+    bounds: Bounds
 
 
 def optimal_lhs(ranges: dict, n: int, seed: int, iterations: int = 1000000, p: int = 20,
@@ -179,10 +189,9 @@ def optimal_lhs(ranges: dict, n: int, seed: int, iterations: int = 1000000, p: i
         ``metrics`` describe the design and ``reference`` a plain random LHS
         of the same size and seed.
     """
-    ranges = {k: ranges[k] for k in sorted(ranges)}
-    d = len(ranges)
-    rng = np.random.default_rng(seed)
-    X0 = random_lhs(n, d, rng)
+    bounds = Bounds.from_dict(ranges, sort=True)
+    d = len(bounds)
+    X0 = random_lhs(n, d, seed)
     reference = design_metrics(X0)
     X = X0.copy()
     if cooling is None:
@@ -193,6 +202,73 @@ def optimal_lhs(ranges: dict, n: int, seed: int, iterations: int = 1000000, p: i
     metrics = design_metrics(X)
     metrics["iterations"] = int(iterations)
     metrics["min_distance_ratio"] = metrics["min_distance"] / reference["min_distance"]
-    samples = scale(X, ranges)
+    samples = pd.DataFrame(bounds.from_unit(X), columns=list(bounds.names))
     samples.insert(0, "sample_id", np.arange(n))
-    return Design(X, samples, metrics, reference)
+    return Design(X, samples, metrics, reference, bounds)
+
+
+def chunk_rows(n_samples: int, chunks: int, chunk: int) -> np.ndarray:
+    """Row indices of one of ``chunks`` contiguous, near-equal blocks of the samples."""
+    if not 0 <= chunk < chunks:
+        raise ValueError(f"chunk {chunk} is not in 0..{chunks - 1}")
+    return np.array_split(np.arange(n_samples), chunks)[chunk]
+
+
+def gather_chunks(samples: pd.DataFrame, paths) -> pd.DataFrame:
+    """Concatenate DOE chunks after checking them against the samples.
+
+    Every chunk must read back verified (:func:`gearwalk.io.read_parquet`),
+    hold the row count and sample ids its metadata records, carry the samples'
+    parameter values, and together the chunks must cover the sample ids of
+    ``samples`` exactly once each. A chunk that fails is deleted, so that the
+    next workflow run simulates it again, and named in the error.
+
+    Returns
+    -------
+    responses : DataFrame
+        The responses, sorted by ``sample_id``.
+    metadata : list of dict
+        Each chunk's metadata.
+
+    Raises
+    ------
+    ResultFileError
+    """
+    from pathlib import Path
+
+    from .io import ResultFileError, read_parquet
+
+    names = [c for c in samples.columns if c != "sample_id"]
+    ref = samples.set_index("sample_id")
+    parts, bad = [], []
+    for path in paths:
+        try:
+            df = read_parquet(path)
+            meta = df.attrs
+            ids = df["sample_id"].to_numpy()
+            if len(df) != meta.get("n_rows") or list(ids) != meta.get("sample_ids"):
+                raise ResultFileError(f"{path}: holds {len(df)} rows (ids {ids[:3].tolist()}...), "
+                                      f"its metadata records {meta.get('n_rows')}")
+            unknown = sorted(set(ids) - set(ref.index))
+            if unknown:
+                raise ResultFileError(f"{path}: sample ids {unknown[:5]} are not in the samples")
+            if not np.array_equal(df[names].to_numpy(), ref.loc[ids, names].to_numpy()):
+                raise ResultFileError(f"{path}: its parameter values differ from the samples "
+                                      "(made from another design)")
+            parts.append(df)
+        except ResultFileError as exc:
+            bad.append((path, str(exc)))
+    if not bad:
+        out = pd.concat(parts, ignore_index=True)
+        counts = out["sample_id"].value_counts()
+        twice = sorted(counts[counts > 1].index.tolist())
+        missing = sorted(set(ref.index) - set(out["sample_id"]))
+        if twice or missing:
+            raise ResultFileError(f"the chunks do not cover the samples once each: sample ids "
+                                  f"{twice[:5]} appear twice, {missing[:5]} are missing "
+                                  f"({len(twice)} and {len(missing)} in all)")
+        return out.sort_values("sample_id").reset_index(drop=True), [d.attrs for d in parts]
+    for path, _ in bad:
+        Path(path).unlink(missing_ok=True)
+    raise ResultFileError("DOE chunks failed their checks and were deleted (the next run "
+                          "simulates them again):\n  " + "\n  ".join(m for _, m in bad))

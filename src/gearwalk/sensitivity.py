@@ -25,6 +25,7 @@ import numpy as np
 import pandas as pd
 from scipy.stats import spearmanr
 
+from .bounds import Bounds
 from .paper import TABLE3, TABLE3_RESPONSES, TABLE3_TOP5
 
 __all__ = ["contributions", "SensitivityResult", "compare_with_paper"]
@@ -94,17 +95,65 @@ class SensitivityResult:
     n_left_out: int
 
 
-def contributions(responses: pd.DataFrame, ranges: dict, outputs=TABLE3_RESPONSES,
-                  model: str = "auto", bootstrap: int = 500, confidence: float = 0.95,
-                  seed: int = 0) -> SensitivityResult:
+def _fit_response(designs: dict, y: np.ndarray, model: str, out: str):
+    """Fit one response: the linear surface, the quadratic when allowed; pick per ``model``.
+
+    Returns the chosen model's name, its coefficients and a row of the fits table.
+    """
+    A_lin, _ = designs["linear"]
+    A_quad, _ = designs["quadratic"]
+    c_lin, r2_lin, adj_lin = _fit(A_lin, y)
+    can_quad = len(y) > A_quad.shape[1] + 5
+    if can_quad:
+        c_q, r2_q, adj_q = _fit(A_quad, y)
+    else:
+        c_q, r2_q, adj_q = None, np.nan, np.nan
+    if model == "quadratic" and not can_quad:
+        raise ValueError(f"quadratic model for {out!r} needs more than "
+                         f"{A_quad.shape[1] + 5} samples with status ok; have {len(y)}")
+    use_quad = model == "quadratic" or (model == "auto" and can_quad and adj_q > adj_lin + 0.01)
+    fit = {"response": out, "model": "quadratic" if use_quad else "linear",
+           "r2": r2_q if use_quad else r2_lin, "r2_linear": r2_lin, "adj_r2_linear": adj_lin,
+           "r2_quadratic": r2_q, "adj_r2_quadratic": adj_q, "n_used": len(y)}
+    return ("quadratic" if use_quad else "linear"), (c_q if use_quad else c_lin), fit
+
+
+def _bootstrap(df, outputs, designs, chosen, names, n, confidence, seed, table):
+    """Percentile-bootstrap bounds of the contributions (resampling the samples)."""
+    rng = np.random.default_rng(seed)
+    boots = []
+    for _ in range(n):
+        idx = rng.integers(0, len(df), len(df))
+        cols = {}
+        for out in outputs:
+            y = df[out].to_numpy(dtype=float)[idx]
+            A, owners = designs[chosen[out]]
+            coef, *_ = np.linalg.lstsq(A[idx], y, rcond=None)
+            cols[out] = _shares(coef, owners, len(names))
+        b = pd.DataFrame(cols, index=names)
+        b["average"] = b[list(outputs)].mean(axis=1)
+        boots.append(b.to_numpy())
+    if not boots:
+        return table * np.nan, table * np.nan
+    alpha = (1.0 - confidence) / 2.0
+    B = np.stack(boots)
+    return (pd.DataFrame(np.quantile(B, alpha, axis=0), index=names, columns=table.columns),
+            pd.DataFrame(np.quantile(B, 1 - alpha, axis=0), index=names, columns=table.columns))
+
+
+def contributions(responses: pd.DataFrame, bounds: Bounds | dict | None = None,
+                  outputs=TABLE3_RESPONSES, model: str = "auto", bootstrap: int = 500,
+                  confidence: float = 0.95, seed: int = 0,
+                  n_samples: int | None = None) -> SensitivityResult:
     """Percent contributions of the DOE parameters to each response.
 
     Parameters
     ----------
     responses : DataFrame
-        One row per sample: the parameters of ``ranges``, the ``outputs`` and ``status``.
-    ranges : dict
-        ``{parameter: [low, high]}`` of the DOE (for the scaling to [-1, 1]).
+        One row per sample: the parameters of ``bounds``, the ``outputs`` and ``status``.
+    bounds : Bounds or dict, optional
+        The DOE's ranges (for the scaling to [-1, 1]); default: the ``ranges``
+        recorded in the responses' metadata (``responses.attrs``).
     outputs : sequence of str
         Responses to analyse.
     model : {'auto', 'linear', 'quadratic'}
@@ -115,6 +164,9 @@ def contributions(responses: pd.DataFrame, ranges: dict, outputs=TABLE3_RESPONSE
         Level of the intervals.
     seed : int
         Seed of the bootstrap.
+    n_samples : int, optional
+        The design's size, against which samples left out are counted
+        (default: the metadata's ``n_samples``, else the rows given).
 
     Returns
     -------
@@ -123,64 +175,32 @@ def contributions(responses: pd.DataFrame, ranges: dict, outputs=TABLE3_RESPONSE
     if model not in ("auto", "linear", "quadratic"):
         raise ValueError(f"sensitivity setting 'model': value {model!r} is not allowed; "
                          "allowed: 'auto', 'linear', 'quadratic'")
-    names = list(ranges)
+    if bounds is None:
+        bounds = responses.attrs["ranges"]
+    if isinstance(bounds, dict):
+        bounds = Bounds.from_dict(bounds)
+    if n_samples is None:
+        n_samples = int(responses.attrs.get("n_samples", len(responses)))
+    names = list(bounds.names)
     ok = responses["status"] == "ok"
     for c in outputs:
         ok &= np.isfinite(responses[c])
     df = responses[ok]
-    lo = np.array([ranges[n][0] for n in names], dtype=float)
-    hi = np.array([ranges[n][1] for n in names], dtype=float)
-    Z = 2.0 * (df[names].to_numpy(dtype=float) - lo) / (hi - lo) - 1.0
+    Z = bounds.to_symmetric(df[names].to_numpy(dtype=float))
     d = len(names)
-    A_lin, own_lin = _design_matrix(Z, False)
-    A_quad, own_quad = _design_matrix(Z, True)
-    table = {}
-    fits = []
-    chosen = {}
+    designs = {"linear": _design_matrix(Z, False), "quadratic": _design_matrix(Z, True)}
+    table, fits, chosen = {}, [], {}
     for out in outputs:
         y = df[out].to_numpy(dtype=float)
-        c_lin, r2_lin, adj_lin = _fit(A_lin, y)
-        can_quad = len(y) > A_quad.shape[1] + 5
-        if can_quad:
-            c_q, r2_q, adj_q = _fit(A_quad, y)
-        else:
-            c_q, r2_q, adj_q = None, np.nan, np.nan
-        use_quad = model == "quadratic" or (model == "auto" and can_quad and adj_q > adj_lin + 0.01)
-        if model == "quadratic" and not can_quad:
-            raise ValueError(f"quadratic model for {out!r} needs more than "
-                             f"{A_quad.shape[1] + 5} samples with status ok; have {len(y)}")
-        chosen[out] = use_quad
-        coef, owners = (c_q, own_quad) if use_quad else (c_lin, own_lin)
-        table[out] = _shares(coef, owners, d)
-        fits.append({"response": out, "model": "quadratic" if use_quad else "linear",
-                     "r2": r2_q if use_quad else r2_lin, "r2_linear": r2_lin,
-                     "adj_r2_linear": adj_lin, "r2_quadratic": r2_q, "adj_r2_quadratic": adj_q,
-                     "n_used": len(y)})
+        chosen[out], coef, fit = _fit_response(designs, y, model, out)
+        table[out] = _shares(coef, designs[chosen[out]][1], d)
+        fits.append(fit)
     table = pd.DataFrame(table, index=names)
     table["average"] = table[list(outputs)].mean(axis=1)
-
-    rng = np.random.default_rng(seed)
-    boots = []
-    for _ in range(bootstrap):
-        idx = rng.integers(0, len(df), len(df))
-        cols = {}
-        for out in outputs:
-            y = df[out].to_numpy(dtype=float)[idx]
-            A, owners = (A_quad, own_quad) if chosen[out] else (A_lin, own_lin)
-            coef, *_ = np.linalg.lstsq(A[idx], y, rcond=None)
-            cols[out] = _shares(coef, owners, d)
-        b = pd.DataFrame(cols, index=names)
-        b["average"] = b[list(outputs)].mean(axis=1)
-        boots.append(b.to_numpy())
-    alpha = (1.0 - confidence) / 2.0
-    if boots:
-        B = np.stack(boots)
-        ci_low = pd.DataFrame(np.quantile(B, alpha, axis=0), index=names, columns=table.columns)
-        ci_high = pd.DataFrame(np.quantile(B, 1 - alpha, axis=0), index=names, columns=table.columns)
-    else:
-        ci_low = ci_high = table * np.nan
+    ci_low, ci_high = _bootstrap(df, outputs, designs, chosen, names, bootstrap, confidence,
+                                 seed, table)
     return SensitivityResult(table, ci_low, ci_high, pd.DataFrame(fits), int(ok.sum()),
-                             int((~ok).sum()))
+                             int(n_samples - ok.sum()))
 
 
 def compare_with_paper(res: SensitivityResult) -> tuple[pd.DataFrame, dict]:

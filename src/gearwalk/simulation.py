@@ -54,10 +54,10 @@ import numpy as np
 import pandas as pd
 from numba import njit, prange
 
-from .criteria import CRITERIA, N_CRIT, criteria_kernel, settings_vector
+from .performance import CRITERIA, N_CRIT, criteria_from_series, criteria_kernel, settings_vector
 from .model import (I_RW, N_STATE, V_EPS, derivatives, mu_interp, prepare, slip_rate_bound,
                     tyre_state)
-from .parameters import INDEX, pack, resolve
+from .parameters import INDEX, brake_index, pack, resolve
 
 __all__ = ["SimulationResult", "simulate", "simulate_batch", "STATUS", "COLUMNS",
            "COLUMN_UNITS"]
@@ -75,9 +75,12 @@ COLUMN_UNITS = {"t": "s", "x_f": "m", "v_f": "m/s", "z_f": "m", "v_z": "m/s",
                 "delta_t": "m"}
 COL = {c: i for i, c in enumerate(COLUMNS)}
 N_COL = len(COLUMNS)
+(C_T, C_XF, C_VF, C_ZF, C_VZ, C_LAM, C_DLAM, C_S, C_DS, C_SIG, C_SREF, C_PCMD, C_PB, C_MB,
+ C_VW, C_OMT, C_OMW, C_FZ, C_FX, C_DELTA) = range(N_COL)
 # what batches record: the series the criteria are computed from
 LEAN_COLUMNS = ("t", "x_f", "lambda", "sigma", "M_b")
 N_LEAN = len(LEAN_COLUMNS)
+L_T, L_XF, L_LAM, L_SIG, L_MB = range(N_LEAN)
 MAX_SUBSTEPS = 1000
 
 I_KP, I_KI, I_KD, I_P0, I_PX, I_PM, I_MSM = (INDEX[k] for k in
@@ -199,40 +202,49 @@ def _record(rec, k, t, y, p, w, tyre, sig_ref, P_cmd, P_b, M_b):
     """Write row ``k``: every column of COLUMNS, or the LEAN_COLUMNS the criteria need."""
     delta, F_z, R_g, v_w, sigma = tyre
     if rec.shape[1] == N_LEAN:
-        rec[k, 0] = t
-        rec[k, 1] = y[0]
-        rec[k, 2] = y[2]
-        rec[k, 3] = sigma
-        rec[k, 4] = M_b
+        rec[k, L_T] = t
+        rec[k, L_XF] = y[0]
+        rec[k, L_LAM] = y[2]
+        rec[k, L_SIG] = sigma
+        rec[k, L_MB] = M_b
         return
-    rec[k, 0] = t
-    rec[k, 1] = y[0]
-    rec[k, 2] = y[6]
-    rec[k, 3] = y[1]
-    rec[k, 4] = y[7]
-    rec[k, 5] = y[2]
-    rec[k, 6] = y[8]
-    rec[k, 7] = y[4]
-    rec[k, 8] = y[10]
-    rec[k, 9] = sigma
-    rec[k, 10] = sig_ref
-    rec[k, 11] = P_cmd
-    rec[k, 12] = P_b
-    rec[k, 13] = M_b
-    rec[k, 14] = v_w
-    rec[k, 15] = y[11]
-    rec[k, 16] = y[9]
-    rec[k, 17] = F_z
-    rec[k, 18] = mu_interp(sigma, w, p) * F_z
-    rec[k, 19] = delta
-
+    rec[k, C_T] = t
+    rec[k, C_XF] = y[0]
+    rec[k, C_VF] = y[6]
+    rec[k, C_ZF] = y[1]
+    rec[k, C_VZ] = y[7]
+    rec[k, C_LAM] = y[2]
+    rec[k, C_DLAM] = y[8]
+    rec[k, C_S] = y[4]
+    rec[k, C_DS] = y[10]
+    rec[k, C_SIG] = sigma
+    rec[k, C_SREF] = sig_ref
+    rec[k, C_PCMD] = P_cmd
+    rec[k, C_PB] = P_b
+    rec[k, C_MB] = M_b
+    rec[k, C_VW] = v_w
+    rec[k, C_OMT] = y[11]
+    rec[k, C_OMW] = y[9]
+    rec[k, C_FZ] = F_z
+    rec[k, C_FX] = mu_interp(sigma, w, p) * F_z
+    rec[k, C_DELTA] = delta
 
 
 @njit(cache=True)
-def _run(p, rec):
-    """Simulate one landing, recording one row per controller period.
+def run_packed(p, rec):
+    """Simulate one landing (the compiled kernel), recording one row per controller period.
 
-    Returns ``(rows, status, substeps)``.
+    Parameters
+    ----------
+    p : ndarray
+        Packed parameters (:func:`gearwalk.parameters.pack`).
+    rec : ndarray, shape (rows, len(COLUMNS)) or (rows, len(LEAN_COLUMNS))
+        Filled with the series; its length bounds the simulated periods.
+
+    Returns
+    -------
+    rows, status, steps : int
+        Rows written, the status code (index of :data:`STATUS`) and RK4 steps.
     """
     dtc = p[I_DTC]
     y = np.zeros(N_STATE)
@@ -270,7 +282,7 @@ def _run(p, rec):
     b0, b1 = p[I_V2 + 4], p[I_V2 + 5]
     etd = p[I_INTEG] < 0.5
     step_factor = p[I_ESF] if etd else p[I_SSF]
-    k_brake = int(round(p[I_TB] / dtc))
+    k_brake = brake_index(p[I_TB], dtc)
     k_start = 0 if p[I_CSTART] > 0.5 else k_brake
     n_max = rec.shape[0]
     I = 0.0
@@ -393,12 +405,12 @@ def _batch(P, settings, buffers, crit, status, steps, run_time):
     for i in prange(n):
         t0 = _clock()
         rec = buffers[numba.get_thread_id()]
-        rows, st, ns = _run(P[i], rec)
+        rows, st, ns = run_packed(P[i], rec)
         status[i] = st
         steps[i] = ns
-        k_brake = int(round(P[i, I_TB] / P[i, I_DTC]))
-        criteria_kernel(rec[:, 0], rec[:, 1], rec[:, 2], rec[:, 3], rec[:, 4], rows,
-                        k_brake, P[i, I_DTC], settings, crit[i])
+        criteria_kernel(rec[:, L_T], rec[:, L_XF], rec[:, L_LAM], rec[:, L_SIG], rec[:, L_MB],
+                        rows, brake_index(P[i, I_TB], P[i, I_DTC]), P[i, I_DTC], settings,
+                        crit[i])
         run_time[i] = _clock() - t0
 
 
@@ -433,8 +445,23 @@ class SimulationResult:
     def __getitem__(self, name):
         return self.series[:, COL[name]]
 
+    @property
+    def brake_index(self) -> int:
+        """Row of the brake onset."""
+        return brake_index(self.params["t_brake"], self.params["dt_ctrl"])
 
-def _n_rows(params: dict) -> int:
+    def criteria(self, settings: dict | None = None) -> dict:
+        """The criteria of Section 3 (see :func:`gearwalk.performance.criteria`)."""
+        c = criteria_from_series(self.series[:, C_T], self.series[:, C_XF],
+                                 self.series[:, C_LAM], self.series[:, C_SIG],
+                                 self.series[:, C_MB], self.brake_index,
+                                 self.params["dt_ctrl"], settings)
+        c["status"] = self.status
+        return c
+
+
+def n_rows(params: dict) -> int:
+    """Rows a record needs for ``t_max`` at the controller period (resolved parameters)."""
     return int(math.ceil(params["t_max"] / params["dt_ctrl"])) + 1
 
 
@@ -452,8 +479,8 @@ def simulate(overrides: dict | None = None) -> SimulationResult:
     SimulationResult
     """
     params = resolve(overrides)
-    rec = np.empty((_n_rows(params), N_COL))
-    rows, st, steps = _run(pack(params), rec)
+    rec = np.empty((n_rows(params), N_COL))
+    rows, st, steps = run_packed(pack(params), rec)
     return SimulationResult(rec[:rows].copy(), STATUS[st], params, int(steps))
 
 
@@ -476,14 +503,14 @@ def simulate_batch(overrides_list, base: dict | None = None, settings: dict | No
     base : dict, optional
         Overrides shared by every run.
     settings : dict, optional
-        Criteria settings (see :func:`gearwalk.criteria.criteria`).
+        Criteria settings (see :func:`gearwalk.performance.criteria`).
     threads : int, optional
         Worker threads (default: all cores numba sees).
 
     Returns
     -------
     DataFrame
-        One row per run: the criteria of :data:`gearwalk.criteria.CRITERIA`,
+        One row per run: the criteria of :data:`gearwalk.performance.CRITERIA`,
         ``status``, ``steps`` (RK4 steps) and ``run_time`` (wall time of the
         run and its criteria on its worker thread [s]). A diverged or unfinished run keeps its row.
     """
@@ -491,7 +518,7 @@ def simulate_batch(overrides_list, base: dict | None = None, settings: dict | No
     if not rows:
         return pd.DataFrame(columns=[*CRITERIA, "status", "steps", "run_time"])
     P = np.stack([pack(r) for r in rows])
-    n_max = max(_n_rows(r) for r in rows)
+    n_max = max(n_rows(r) for r in rows)
     crit = np.empty((len(rows), N_CRIT))
     status = np.empty(len(rows), dtype=np.int64)
     steps = np.empty(len(rows), dtype=np.int64)

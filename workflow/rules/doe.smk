@@ -1,3 +1,4 @@
+# Design of experiments (Section 4): optimal LHS, per-sample simulation chunks, gather.
 DOE = plain(config["doe"])
 CHUNKS = range(DOE["chunks"])
 
@@ -51,6 +52,7 @@ rule doe_chunk:
 
 rule doe:
     input:
+        samples=rules.doe_sample.output.samples,
         chunks=expand(f"{RESULTS}/doe/chunks/chunk_{{chunk}}.parquet", chunk=CHUNKS),
     output:
         responses=f"{RESULTS}/doe/responses.parquet",
@@ -65,28 +67,3 @@ rule doe:
         ENV
     script:
         "../scripts/doe_gather.py"
-
-
-rule sensitivity:
-    input:
-        responses=rules.doe.output.responses,
-    output:
-        table=f"{RESULTS}/sensitivity/contributions.csv",
-        long=f"{RESULTS}/sensitivity/contributions_long.csv",
-        fits=f"{RESULTS}/sensitivity/fits.csv",
-        summary=f"{RESULTS}/sensitivity/summary.json",
-        figure=report(f"{RESULTS}/sensitivity/pareto_of_effects.png", caption="../report/figure.rst", category="Sensitivity"),
-    params:
-        ranges=DOE["ranges"],
-        settings=plain(config["sensitivity"]),
-    resources:
-        mem_mb=500,
-        runtime=2,
-    log:
-        f"{RESULTS}/logs/sensitivity.log",
-    benchmark:
-        f"{RESULTS}/benchmarks/sensitivity.tsv"
-    conda:
-        ENV
-    script:
-        "../scripts/sensitivity.py"

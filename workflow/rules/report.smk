@@ -1,5 +1,27 @@
+# every stage's benchmark (the report's stage-time table)
+BENCHMARKS = [
+    f"{RESULTS}/benchmarks/{name}.tsv"
+    for name in [
+        "validation",
+        *[f"identify_form_{f}" for f in FORMS],
+        "identify_ensemble",
+        "identify",
+        "doe_sample",
+        *[f"doe_chunk_{i}" for i in CHUNKS],
+        "doe",
+        "sensitivity",
+        *[f"optimise_{c}" for c in CASES],
+        "optima",
+        "nsga2",
+        "fig12",
+        "robustness",
+    ]
+]
+
+
 rule report:
     input:
+        benchmarks=BENCHMARKS,
         table2=rules.validation.output.table2,
         baseline=rules.validation.output.criteria,
         fig4=rules.validation.output.fig4,
@@ -15,8 +37,8 @@ rule report:
         sensitivity_summary=rules.sensitivity.output.summary,
         sensitivity_figure=rules.sensitivity.output.figure,
         optima=expand(f"{RESULTS}/optimisation/{{case}}/optimum.json", case=CASES),
-        tables4_6=rules.fig8.output.tables,
-        fig8=rules.fig8.output.figure,
+        tables4_6=rules.optima.output.tables,
+        fig8=rules.optima.output.figure,
         front=rules.nsga2.output.front,
         table7=rules.nsga2.output.table7,
         fig12=rules.fig12.output.figure,
@@ -31,7 +53,6 @@ rule report:
     params:
         config=plain(config),
         cases=CASES,
-        benchmarks=f"{RESULTS}/benchmarks",
     resources:
         mem_mb=500,
         runtime=1,

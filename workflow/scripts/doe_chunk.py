@@ -2,20 +2,18 @@
 
 import time
 
-import numpy as np
 import pandas as pd
 
-from gearwalk.criteria import CRITERIA_UNITS
 from gearwalk.io import read_parquet, setup_logging, write_parquet
-from gearwalk.parameters import resolve, units
+from gearwalk.parameters import resolve
+from gearwalk.sampling import chunk_rows
 from gearwalk.simulation import simulate_batch
 
 sm = snakemake  # noqa: F821
 log = setup_logging(sm.log[0])
 chunk = int(sm.wildcards.chunk)
 samples = read_parquet(sm.input.samples)
-block = np.array_split(np.arange(len(samples)), sm.params.chunks)[chunk]
-rows = samples.iloc[block].reset_index(drop=True)
+rows = samples.iloc[chunk_rows(len(samples), sm.params.chunks, chunk)].reset_index(drop=True)
 names = [c for c in rows.columns if c != "sample_id"]
 t0 = time.perf_counter()
 res = simulate_batch(rows[names].to_dict("records"), base=sm.params.model,
@@ -24,6 +22,8 @@ elapsed = time.perf_counter() - t0
 out = pd.concat([rows, res], axis=1)
 log.info("chunk %d/%d: %d samples in %.2f s, status %s", chunk + 1, sm.params.chunks, len(out),
          elapsed, out["status"].value_counts().to_dict())
-write_parquet(out, sm.output.chunk, units={**units(), **CRITERIA_UNITS, "run_time": "s"},
-              metadata={"stage": "doe_chunk", "chunk": chunk, "baseline": resolve(sm.params.model),
+write_parquet(out, sm.output.chunk,
+              metadata={"stage": "doe_chunk", "chunk": chunk, "n_rows": len(out),
+                        "sample_ids": out["sample_id"].tolist(),
+                        "baseline": resolve(sm.params.model),
                         "criteria_settings": sm.params.criteria, "wall_time_s": elapsed})

@@ -1,7 +1,6 @@
 """DOE sampling: an optimal Latin hypercube over the configured ranges."""
 
 from gearwalk.io import setup_logging, write_json, write_parquet
-from gearwalk.parameters import units
 from gearwalk.sampling import optimal_lhs
 
 sm = snakemake  # noqa: F821
@@ -9,8 +8,7 @@ log = setup_logging(sm.log[0])
 p = sm.params
 design = optimal_lhs(p.ranges, p.n_samples, p.seed, iterations=p.iterations)
 log.info("design %s; plain random LHS %s", design.metrics, design.reference)
-info = {"design": design.metrics, "random_lhs": design.reference, "ranges": p.ranges,
-        "n_samples": p.n_samples, "seed": p.seed}
-write_parquet(design.samples, sm.output.samples, units=units(),
-              metadata={"stage": "doe_sample", **info})
+info = {"design": design.metrics, "random_lhs": design.reference,
+        "ranges": design.bounds.to_dict(), "n_samples": p.n_samples, "seed": p.seed}
+write_parquet(design.samples, sm.output.samples, metadata={"stage": "doe_sample", **info})
 write_json(info, sm.output.design)

@@ -2,13 +2,14 @@
 
 import pandas as pd
 
-from gearwalk.io import read_json, read_parquet, setup_logging
+from gearwalk.io import read_parquet, setup_logging
+from gearwalk.optimisation import read_optimum
 from gearwalk.plotting import fig12, hypervolume_plot
+from gearwalk.validation import read_baseline
 
 sm = snakemake  # noqa: F821
 log = setup_logging(sm.log[0])
 front = read_parquet(sm.input.front)
-optima = {c: read_json(p) for c, p in zip(sm.params.cases, sm.input.optima)}
-baseline = read_json(sm.input.baseline)["criteria"]
-fig12(front, optima, baseline, sm.output.figure)
+optima = {c: read_optimum(p) for c, p in zip(sm.params.cases, sm.input.optima)}
+fig12(front, optima, read_baseline(sm.input.baseline).criteria, sm.output.figure)
 hypervolume_plot(pd.read_csv(sm.input.hypervolume), sm.output.hypervolume)

@@ -24,7 +24,7 @@ members = select_ensemble(candidates, n=e["members"], spread=e["spread"])
 log.info("%d admissible calibrations chosen (of %d forms)", len(members), len(candidates))
 study = ensemble_study(members, sm.params.cases, e["optimisation"], sm.params.references,
                        sm.params.penalty, sm.params.criteria, sm.params.tolerances,
-                       threads=sm.threads, log=log)
+                       threads=sm.threads)
 write_csv(study.members, sm.output.members, index=False, float_format="%.6g")
 write_csv(study.designs, sm.output.designs, index=False, float_format="%.6g")
 write_csv(study.cases, sm.output.cases, index=False, float_format="%.6g")

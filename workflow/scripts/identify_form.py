@@ -13,7 +13,7 @@ form = Form.from_config(sm.wildcards.form, spec)
 log.info("form %s: options %s, free %s, search %s", form.name, form.options,
          form.free.to_dict(), search)
 t0 = time.perf_counter()
-res = identify(form, tolerances=sm.params.tolerances, threads=sm.threads, log=log, **search)
+res = identify(form, tolerances=sm.params.tolerances, threads=sm.threads, **search)
 out = {**res.to_dict(), "search": search, "wall_time_s": time.perf_counter() - t0}
 log.info("form %s: J %.4f (all targets %.4f), %d/%d targets met, meets %s, %d evaluations",
          form.name, res.score["J"], res.score["J_all"], res.score["n_met"],

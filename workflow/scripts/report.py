@@ -9,7 +9,6 @@ sm = snakemake  # noqa: F821
 log = setup_logging(sm.log[0])
 inp = {k: v for k, v in sm.input.items()}
 inp["optima"] = dict(zip(sm.params.cases, sm.input.optima))
-bench = Path(sm.params.benchmarks)
-inp["benchmarks"] = sorted(p for p in bench.glob("*.tsv") if p.stem != "report")
+inp["benchmarks"] = list(sm.input.benchmarks)
 build_report(inp, sm.output.html, sm.params.config, root=Path(sm.scriptdir).parents[1])
 log.info("report written to %s", sm.output.html)

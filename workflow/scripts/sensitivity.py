@@ -10,8 +10,8 @@ sm = snakemake  # noqa: F821
 log = setup_logging(sm.log[0])
 s = sm.params.settings
 df = read_parquet(sm.input.responses)
-res = contributions(df, sm.params.ranges, model=s["model"], bootstrap=s["bootstrap"],
-                    confidence=s["confidence"], seed=s["seed"])
+res = contributions(df, model=s["model"], bootstrap=s["bootstrap"],
+                    confidence=s["confidence"], seed=s["seed"])  # ranges: df's metadata
 log.info("samples used %d, left out (status not ok or non-finite) %d", res.n_used, res.n_left_out)
 wide, summary = compare_with_paper(res)
 summary.update({"n_used": res.n_used, "n_left_out": res.n_left_out,

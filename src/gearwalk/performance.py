@@ -37,7 +37,8 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["CRITERIA", "CRITERIA_UNITS", "criteria", "stft_amplitude", "DEFAULT_SETTINGS"]
+__all__ = ["CRITERIA", "CRITERIA_UNITS", "criteria", "criteria_from_series", "stft_amplitude",
+           "DEFAULT_SETTINGS"]
 
 CRITERIA = ("x_f", "sigma_max", "lambda_max", "M_b_max", "A_lambda", "A_lambda_hf",
             "A_Mb_hf", "A_lambda_max", "A_Mb_max", "t_lambda_max", "t_stop")
@@ -255,6 +256,34 @@ def stft_amplitude(signal, fs=1000.0, window=512, overlap=256, t0=0.0):
     return times, freqs, amp[:nfr]
 
 
+def criteria_from_series(t, x_f, lam, sigma, M_b, k_brake: int, dt_ctrl: float,
+                         settings: dict | None = None) -> dict:
+    """Every criterion from recorded series (one sample per controller period).
+
+    Parameters
+    ----------
+    t, x_f, lam, sigma, M_b : array_like
+        Time [s], fuselage position [m], gear-walk angle [rad], slip [-] and
+        brake torque [N*m].
+    k_brake : int
+        Index of the brake onset (:func:`gearwalk.parameters.brake_index`).
+    dt_ctrl : float
+        Sampling period [s].
+    settings : dict, optional
+        As for :func:`criteria`.
+
+    Returns
+    -------
+    dict
+        ``{name: float}`` for every name of :data:`CRITERIA`.
+    """
+    cols = [np.ascontiguousarray(a, dtype=float) for a in (t, x_f, lam, sigma, M_b)]
+    out = np.empty(N_CRIT)
+    criteria_kernel(*cols, cols[0].size, int(k_brake), float(dt_ctrl), settings_vector(settings),
+                    out)
+    return {name: float(out[i]) for i, name in enumerate(CRITERIA)}
+
+
 def criteria(result, settings: dict | None = None) -> dict:
     """Criteria of Section 3 for one simulation result.
 
@@ -271,16 +300,4 @@ def criteria(result, settings: dict | None = None) -> dict:
     dict
         ``{name: float}`` for every name of :data:`CRITERIA`, plus ``status``.
     """
-    out = np.empty(N_CRIT)
-    rec = result.series
-    from .simulation import COL  # local: simulation imports this module
-
-    p = result.params
-    k_brake = int(round(p["t_brake"] / p["dt_ctrl"]))
-    criteria_kernel(rec[:, COL["t"]].copy(), rec[:, COL["x_f"]].copy(),
-                    rec[:, COL["lambda"]].copy(), rec[:, COL["sigma"]].copy(),
-                    rec[:, COL["M_b"]].copy(), rec.shape[0], k_brake, p["dt_ctrl"],
-                    settings_vector(settings), out)
-    res = {name: float(out[i]) for i, name in enumerate(CRITERIA)}
-    res["status"] = result.status
-    return res
+    return result.criteria(settings)

@@ -1,0 +1,93 @@
+"""Robustness of the optimised designs (Section 5.1.5): runways and sink speeds.
+
+:func:`pareto_pick` chooses one Pareto solution (the lowest ``lambda_max``
+with ``x_f <= x_f0``), :func:`grid` simulates every design on every runway and
+sink speed in one batch, and :func:`sweeps` records the series of one design
+across the runways (Fig. 9) and the sink speeds (Fig. 10).
+"""
+
+from __future__ import annotations
+
+import itertools
+import logging
+
+import pandas as pd
+
+from .parameters import resolve
+from .simulation import simulate, simulate_batch
+
+__all__ = ["pareto_pick", "grid", "sweeps"]
+
+log = logging.getLogger(__name__)
+
+
+def pareto_pick(front: pd.DataFrame, variables, x_f0: float) -> dict | None:
+    """The front member with the lowest ``lambda_max`` among those with ``x_f <= x_f0``.
+
+    Parameters
+    ----------
+    front : DataFrame
+        The Pareto front (variables and criteria).
+    variables : sequence of str
+        The decision variables (columns of ``front``).
+    x_f0 : float
+        The baseline's taxiing distance [m].
+
+    Returns
+    -------
+    dict or None
+        ``{variable: value}``, or None when no member stops within ``x_f0``.
+    """
+    ok = front[front["x_f"] <= x_f0]
+    if not len(ok):
+        log.info("no Pareto solution has x_f <= x_f0 = %.1f m", x_f0)
+        return None
+    pick = ok.loc[ok["lambda_max"].idxmin()]
+    values = {k: float(pick[k]) for k in variables}
+    log.info("Pareto pick (lowest lambda_max with x_f <= x_f0 = %.1f m): %s", x_f0, values)
+    return values
+
+
+def grid(designs: dict, runways, sink_speeds, model: dict, settings: dict | None = None,
+         threads: int | None = None) -> pd.DataFrame:
+    """Every design on every runway and sink speed, in one batch.
+
+    Parameters
+    ----------
+    designs : dict
+        ``{design: {variable: value}}`` (the baseline: ``{}``).
+    runways : sequence of str
+    sink_speeds : sequence of float
+    model : dict
+        The baseline model.
+    settings : dict, optional
+        Criteria settings.
+    threads : int, optional
+
+    Returns
+    -------
+    DataFrame
+        ``design runway sink_speed`` and the criteria, ``status``, ``steps``, ``run_time``.
+    """
+    cells = list(itertools.product(designs, runways, sink_speeds))
+    over = [{**designs[d], "runway": rw, "sink_speed": float(v)} for d, rw, v in cells]
+    res = simulate_batch(over, base=model, settings=settings, threads=threads)
+    out = pd.concat([pd.DataFrame(cells, columns=["design", "runway", "sink_speed"]), res], axis=1)
+    log.info("grid: %d runs, status %s", len(out), out["status"].value_counts().to_dict())
+    return out
+
+
+def sweeps(name: str, values: dict, runways, sink_speeds, model: dict) -> pd.DataFrame:
+    """Series of one design on each runway (at the baseline's sink speed) and at each sink
+    speed (on the baseline's runway), with ``design sweep runway sink_speed`` columns."""
+    base = resolve(model)
+    frames = []
+    for rw in runways:
+        frames.append(simulate({**model, **values, "runway": rw}).to_frame()
+                      .assign(design=name, sweep="runway", runway=rw,
+                              sink_speed=base["sink_speed"]))
+    for v in sink_speeds:
+        frames.append(simulate({**model, **values, "sink_speed": float(v)}).to_frame()
+                      .assign(design=name, sweep="sink_speed", runway=base["runway"],
+                              sink_speed=float(v)))
+    return pd.concat(frames, ignore_index=True)

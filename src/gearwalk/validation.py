@@ -1,0 +1,94 @@
+"""Validation against the paper's Table 2 (Section 2.3): the baseline run and its record.
+
+:func:`run_baseline` simulates the study's baseline model; :class:`Baseline`
+is its record (parameters and criteria), written to and read from
+``criteria.json`` by :meth:`Baseline.write` and :func:`read_baseline`, which
+every later stage uses for its constraint references. :func:`table2` lays out
+Table 2 with our values beside the paper's two models.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import pandas as pd
+
+from .io import read_json, write_json
+from .paper import TABLE2
+from .simulation import SimulationResult, simulate
+
+__all__ = ["Baseline", "run_baseline", "read_baseline", "table2"]
+
+
+@dataclass
+class Baseline:
+    """The baseline run's record.
+
+    Attributes
+    ----------
+    params : dict
+        The resolved parameter set.
+    criteria : dict
+        Its criteria (with ``status``).
+    """
+
+    params: dict
+    criteria: dict
+
+    def to_dict(self) -> dict:
+        return {"criteria": self.criteria, "parameters": self.params}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Baseline":
+        return cls(d["parameters"], d["criteria"])
+
+    def write(self, path) -> None:
+        """Write ``criteria.json``."""
+        write_json(self.to_dict(), path)
+
+
+def read_baseline(path) -> Baseline:
+    """Read a :class:`Baseline` written by :meth:`Baseline.write`."""
+    return Baseline.from_dict(read_json(path))
+
+
+def run_baseline(model: dict, settings: dict | None = None) -> tuple[SimulationResult, Baseline]:
+    """Simulate the baseline model and compute its criteria.
+
+    Parameters
+    ----------
+    model : dict
+        Parameter overrides of the study's baseline.
+    settings : dict, optional
+        Criteria settings.
+
+    Returns
+    -------
+    result : SimulationResult
+    baseline : Baseline
+    """
+    result = simulate(model)
+    return result, Baseline(result.params, result.criteria(settings))
+
+
+def table2(ours: dict) -> pd.DataFrame:
+    """Table 2 with our baseline beside the paper's two models.
+
+    Parameters
+    ----------
+    ours : dict
+        Our criteria (keys ``x_f sigma_max lambda_max M_b_max``).
+
+    Returns
+    -------
+    DataFrame
+        Rows per quantity; columns ``unit``, ``paper_model``,
+        ``paper_prototype``, ``this_model``, ``error_vs_paper_model_pct``.
+    """
+    rows = []
+    for q, ref in TABLE2.items():
+        v = float(ours[q])
+        rows.append({"quantity": q, "unit": ref["unit"], "paper_model": ref["model"],
+                     "paper_prototype": ref["prototype"], "this_model": v,
+                     "error_vs_paper_model_pct": 100.0 * (v / ref["model"] - 1.0)})
+    return pd.DataFrame(rows)

@@ -1,0 +1,64 @@
+# Multi-objective optimisation (Section 5.2): NSGA-II on [x_f, lambda_max], Fig. 12, Table 7.
+NSGA = plain(config["nsga2"])
+
+
+rule nsga2:
+    input:
+        feedforward=f"{RESULTS}/optimisation/feedforward/optimum.json",
+        baseline=BASELINE_CRITERIA,
+    output:
+        front=f"{RESULTS}/pareto/front.parquet",
+        evaluations=f"{RESULTS}/pareto/evaluations.parquet",
+        table7=f"{RESULTS}/pareto/table7.csv",
+        hypervolume=f"{RESULTS}/pareto/hypervolume.csv",
+    params:
+        nsga2=NSGA,
+        references=OPT["references"],
+        penalty=OPT["penalty"],
+        model=MODEL,
+        criteria=CRITERIA,
+        checkpoint=f"{RESULTS}/pareto/checkpoint.pkl",
+    threads: workflow.cores
+    resources:
+        mem_mb=600,
+        runtime=6,
+    log:
+        f"{RESULTS}/logs/nsga2.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/nsga2.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/nsga2.py"
+
+
+rule fig12:
+    input:
+        front=rules.nsga2.output.front,
+        hypervolume=rules.nsga2.output.hypervolume,
+        optima=expand(f"{RESULTS}/optimisation/{{case}}/optimum.json", case=CASES),
+        baseline=BASELINE_CRITERIA,
+    output:
+        figure=report(f"{RESULTS}/pareto/fig12.png", caption="../report/figure.rst", category="Optimisation"),
+        hypervolume=f"{RESULTS}/pareto/hypervolume.png",
+    params:
+        cases=CASES,
+    resources:
+        mem_mb=400,
+        runtime=1,
+    log:
+        f"{RESULTS}/logs/fig12.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/fig12.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/fig12.py"
+
+
+# both optimisation sections
+rule optimisation:
+    input:
+        rules.optima.output,
+        rules.fig12.output,
+        rules.nsga2.output,
