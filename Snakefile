@@ -16,13 +16,22 @@ include: "workflow/rules/robustness.smk"
 include: "workflow/rules/report.smk"
 
 
+# every stage's primary outputs, so that a missing one is always rebuilt (not only the
+# last files of each chain)
 rule all:
     default_target: True
     input:
         rules.validation.output,
+        expand(rules.identify_form.output, form=FORMS),
+        rules.identify_ensemble.output,
         rules.identify.output,
+        rules.doe_sample.output,
+        expand(rules.doe_chunk.output, chunk=CHUNKS),
+        rules.doe.output,
         rules.sensitivity.output,
+        expand(rules.optimise.output, case=CASES),
         rules.optima.output,
+        rules.nsga2.output,
         rules.fig12.output,
         rules.robustness.output,
         rules.report.output,

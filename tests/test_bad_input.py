@@ -51,8 +51,8 @@ def schema_errors(cfg):
 
 CONFIG_CASES = [
     ("nsga2.t_max", 0.5, "nsga2.t_max: value 0.5 must exceed t_brake"),
-    ("model.t_max", 1.0e7, "parameter 't_max'"),
-    ("model.dt_ctrl", 1.0e-7, "parameter 'dt_ctrl'"),
+    ("model.t_max", 1.0e7, "'t_max', 'dt_ctrl'"),
+    ("model.dt_ctrl", 1.0e-7, "'dt'"),
     ("model.v_0", 1.0e-6, "v_stop"),
     ("model.v_stop", 100.0, "v_stop"),
     ("model.dt", 1.0e-7, "parameter 'dt'"),
@@ -62,7 +62,6 @@ CONFIG_CASES = [
     ("optimisation.cases.feedback.start", {"K_p": 5000.0}, "optimisation.cases.feedback.start.K_p"),
     ("optimisation.cases.feedback.start", {"K_q": 1.0}, "optimisation.cases.feedback.start.K_q"),
     ("optimisation.cases.feedforward.start", {}, "optimisation.cases.feedforward.start.b"),
-    ("nsga2.variables", {"K_p": [10.0, 2000.0], "K_I": [0.0, 3000.0]}, "nsga2.variables"),
     ("robustness.figure_design", "nowhere", "robustness.figure_design"),
 ]
 
@@ -117,7 +116,8 @@ def test_parameters_that_cannot_run_are_rejected(over, needle):
 
 
 def test_a_run_that_stops_before_braking_has_its_own_status():
-    r = gw.simulate({"v_0": 1.5, "v_stop": 1.0, "t_brake": 3.0})
+    # the tyre's spin-up at touchdown takes the last 4 mm/s before the brakes come on
+    r = gw.simulate({"v_0": 1.004, "v_stop": 1.0})
     assert r.status == "no_braking"
     c = gw.criteria(r)
     assert c["status"] == "no_braking" and np.isnan(c["lambda_max"])
@@ -142,7 +142,7 @@ def test_truncated_or_flipped_parquet_is_named(tmp_path):
     with pytest.raises(ResultFileError, match="chunk_0.parquet"):
         read_parquet(p)
     b = bytearray(data)
-    b[len(b) // 3] ^= 0x10
+    b[data.index(np.float64(490.0).tobytes())] ^= 0x10  # a bit of a stored value
     p.write_bytes(bytes(b))
     with pytest.raises(ResultFileError, match="chunk_0.parquet"):
         read_parquet(p)
@@ -165,26 +165,19 @@ def one_line_error(r):
 @pytest.mark.parametrize("kind", ["directory", "readonly", "under_a_file", "bad_plot_ext",
                                   "readonly_plot", "repeated_set"])
 def test_simulate_refuses_bad_outputs_before_simulating(tmp_path, kind):
-    ro = tmp_path / "ro"
-    ro.mkdir()
-    ro.chmod(0o500)
+    ro = Path("/proc")  # read-only even for root (a chmod 500 folder is not, for root)
     f = tmp_path / "file.txt"
     f.write_text("x")
     args = {
         "directory": ["--out", str(tmp_path)],
-        "readonly": ["--out", str(ro / "run.parquet")],
+        "readonly": ["--out", str(ro / "gearwalk-run.parquet")],
         "under_a_file": ["--out", str(f / "run.parquet")],
         "bad_plot_ext": ["--plot", str(tmp_path / "run.xyz")],
-        "readonly_plot": ["--plot", str(ro / "run.png")],
+        "readonly_plot": ["--plot", str(ro / "gearwalk-run.png")],
         "repeated_set": ["--set", "K_p=1", "--set", "K_p=2"],
     }[kind]
     before = sorted(tmp_path.rglob("*"))
     r = cli("simulate", *args)
-    ro.chmod(0o700)
-    if kind == "readonly" and r.returncode == 0:  # running as root: permissions do not bind
-        pytest.skip("permissions are not enforced for this user")
-    if kind == "readonly_plot" and r.returncode == 0:
-        pytest.skip("permissions are not enforced for this user")
     one_line_error(r)
     assert sorted(tmp_path.rglob("*")) == before  # nothing written, no temp file left
 
@@ -193,7 +186,7 @@ def test_simulate_refuses_bad_outputs_before_simulating(tmp_path, kind):
                                   "bad_metadata", "devnull", "missing"])
 def test_inspect_gives_a_one_line_error(tmp_path, kind):
     good = tmp_path / "good.parquet"
-    write_parquet(pd.DataFrame({"x_f": [1.0, 2.0]}), good)
+    write_parquet(pd.DataFrame({"x_f": [481.5, 492.25]}), good)
     data = good.read_bytes()
     target = tmp_path / f"{kind}.parquet"
     if kind == "csv":
@@ -206,7 +199,7 @@ def test_inspect_gives_a_one_line_error(tmp_path, kind):
         target.write_bytes(data[: len(data) // 2])
     elif kind == "flipped":
         b = bytearray(data)
-        b[len(b) // 3] ^= 0x04
+        b[data.index(np.float64(492.25).tobytes()) + 3] ^= 0x04  # a bit of a stored value
         target.write_bytes(bytes(b))
     elif kind == "empty":
         target.write_bytes(b"")

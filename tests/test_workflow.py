@@ -134,7 +134,7 @@ def test_sampling_range_change_reruns_doe_and_sensitivity_only(study):
 
 
 def test_sensitivity_setting_change_reruns_only_sensitivity(study):
-    jobs = jobs_after(study, {"sensitivity": {"model": "quadratic"}})
+    jobs = jobs_after(study, {"sensitivity": {"bootstrap": 60}})
     assert jobs == {"sensitivity": 1, "report": 1}
 
 
@@ -230,3 +230,42 @@ def test_slurm_profile_parses_and_plans(study):
                         "--quiet", "rules"], capture_output=True, text=True, cwd=ROOT)
     assert r.returncode == 0, r.stderr
     assert re.search(r"doe_chunk\s+25", r.stdout + r.stderr)
+
+
+# --- reliability of results on disk (issue 9 section 2); these run last: they rebuild files ---
+
+def test_missing_primary_output_is_rebuilt(study):
+    front = study / "results" / "pareto" / "front.parquet"
+    keep = study / "front.keep"
+    shutil.copy2(front, keep)
+    front.unlink()
+    try:
+        assert "nsga2" in planned(study)
+    finally:
+        shutil.copy2(keep, front)
+        keep.unlink()
+    assert planned(study) == {}
+
+
+def test_corrupt_doe_chunk_is_named_deleted_and_regenerated(study):
+    res = study / "results"
+    chunk = res / "doe" / "chunks" / "chunk_1.parquet"
+    before = pd.read_parquet(res / "doe" / "responses.parquet")
+    data = bytearray(chunk.read_bytes())
+    x = float(pd.read_parquet(chunk)["x_f"].iloc[3])
+    import numpy as np
+
+    data[data.index(np.float64(x).tobytes()) + 2] ^= 0x01  # one flipped bit of a result
+    chunk.write_bytes(bytes(data))
+    import os
+
+    os.utime(chunk, (chunk.stat().st_mtime + 5,) * 2)  # a newer chunk: the gather reruns
+    r = smk(study, "doe", check=False)
+    assert r.returncode != 0
+    assert "chunk_1.parquet" in r.stdout + r.stderr and "deleted" in r.stdout + r.stderr
+    assert not chunk.exists()
+    smk(study)  # the next run simulates the chunk again and gathers
+    after = pd.read_parquet(res / "doe" / "responses.parquet")
+    cols = [c for c in before.columns if c != "run_time"]
+    assert after[cols].equals(before[cols])
+    assert planned(study) == {}

@@ -1,19 +1,32 @@
-"""Command line: ``python -m gearwalk simulate|inspect ...``."""
+"""Command line: ``python -m gearwalk simulate|params|inspect ...``.
+
+Every failure (a bad parameter, an output path that cannot be written, a file
+that is not a readable gearwalk Parquet file) ends in one line ``error: ...`` on
+stderr and exit code 2, and nothing is written: output paths are checked before
+anything is simulated, and files are written through temporary names.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
+from pathlib import Path
 
 from .parameters import PARAMETERS, ParameterError, resolve
+
+
+class CliError(ValueError):
+    """A command-line input that cannot be used."""
 
 
 def parse_set(items) -> dict:
     """Parse ``["K_p=500", "runway=wet", "b=none"]`` into overrides.
 
     A value is a number when it parses as one, ``None`` for ``none``/``null``,
-    and a string otherwise (the parameter checks then say what is allowed).
+    and a string otherwise (the parameter checks then say what is allowed). A
+    name given twice is an error.
     """
     out = {}
     for item in items or []:
@@ -24,6 +37,8 @@ def parse_set(items) -> dict:
         text = text.strip()
         if name not in PARAMETERS:
             raise ParameterError(f"unknown parameter {name!r}; allowed: " + ", ".join(PARAMETERS))
+        if name in out:
+            raise ParameterError(f"--set {name}: given more than once")
         if text.lower() in ("none", "null"):
             value = None
         else:
@@ -35,11 +50,64 @@ def parse_set(items) -> dict:
     return out
 
 
+def read_params_file(path) -> dict:
+    """Parameter values from a YAML (or JSON) file: ``{name: value}`` or a ``model:`` section."""
+    import yaml
+
+    path = Path(path)
+    if not path.is_file():
+        raise CliError(f"--params {path}: no such file")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
+        raise CliError(f"--params {path}: not a YAML file ({exc})") from None
+    if isinstance(data, dict) and isinstance(data.get("model"), dict):
+        data = data["model"]
+    if not isinstance(data, dict):
+        raise CliError(f"--params {path}: expected a mapping of parameter names to values")
+    return data
+
+
+def check_output(path, what: str, suffixes) -> Path:
+    """Check before any work that ``path`` can be written as a new file with a known suffix."""
+    path = Path(path)
+    if path.suffix.lower() not in suffixes:
+        raise CliError(f"{what} {path}: unknown file type {path.suffix or '(none)'!r}; allowed: "
+                       + ", ".join(sorted(suffixes)))
+    if path.is_dir():
+        raise CliError(f"{what} {path}: is a directory; give a file name")
+    parent = path.parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise CliError(f"{what} {path}: {parent} is a file, not a folder")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise CliError(f"{what} {path}: cannot write in {parent} (permission denied)")
+    return path
+
+
+def _plot_suffixes():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure()
+    try:
+        return {f".{k}" for k in fig.canvas.get_supported_filetypes()}
+    finally:
+        plt.close(fig)
+
+
 def _cmd_simulate(args) -> int:
-    overrides = parse_set(args.set)
+    overrides = read_params_file(args.params) if args.params else {}
+    overrides.update(parse_set(args.set))
     resolve(overrides)  # validate before anything is computed or written
+    out = check_output(args.out, "--out", {".parquet"}) if args.out else None
+    plot = check_output(args.plot, "--plot", _plot_suffixes()) if args.plot else None
+    from .io import atomic_path, write_parquet
     from .performance import CRITERIA_UNITS, criteria
-    from .simulation import COLUMN_UNITS, simulate
+    from .simulation import simulate
 
     result = simulate(overrides)
     crit = criteria(result)
@@ -51,43 +119,69 @@ def _cmd_simulate(args) -> int:
             unit = CRITERIA_UNITS.get(k, "")
             val = f"{v:.6g}" if isinstance(v, float) else str(v)
             print(f"{k:<{width}}  {val:>12}  {unit}")
-    if args.out:
-        from .io import write_parquet
 
-        write_parquet(result.to_frame(), args.out, units=COLUMN_UNITS,
-                      metadata={"parameters": result.params, "criteria": crit,
-                                "status": result.status})
-    if args.plot:
-        from .plotting import fig4
+    def draw():
+        if plot:
+            from .plotting import fig4
 
-        fig4({"this run": result.to_frame()}, args.plot, title="gearwalk simulate")
+            fig4({"this run": result.to_frame()}, plot, title="gearwalk simulate")
+
+    if out:  # the series file is renamed into place only when the plot succeeded too
+        with atomic_path(out) as tmp:
+            write_parquet(result.to_frame(), tmp,
+                          metadata={"parameters": result.params, "criteria": crit,
+                                    "status": result.status})
+            draw()
+    else:
+        draw()
+    return 0
+
+
+def _cmd_params(args) -> int:
+    from .parameters import allowed
+
+    rows = [(k, s.unit, "none" if s.default is None else str(s.default), allowed(s),
+             s.description) for k, s in PARAMETERS.items()]
+    if args.json:
+        print(json.dumps([dict(zip(("name", "unit", "default", "allowed", "description"), r))
+                          for r in rows], indent=1))
+        return 0
+    w = [max(len(r[i]) for r in rows) for i in range(4)]
+    for r in rows:
+        print(f"{r[0]:<{w[0]}}  {r[1]:<{w[1]}}  {r[2]:>{w[2]}}  {r[3]:<{w[3]}}  {r[4]}")
     return 0
 
 
 def _cmd_inspect(args) -> int:
     import pandas as pd
 
-    from .io import read_metadata
+    from .io import ResultFileError, read_parquet
 
-    df = pd.read_parquet(args.path)
-    meta = read_metadata(args.path)
+    path = Path(args.path)
+    if path.exists() and not path.is_file():
+        raise ResultFileError(f"{path}: not a regular file")
+    df = read_parquet(path)
+    meta = df.attrs
     units = meta.get("units", {})
     print(f"{args.path}: {len(df)} rows x {len(df.columns)} columns")
     print("\ncolumns:")
     for c in df.columns:
         print(f"  {c:<24} {str(df[c].dtype):<10} {units.get(c, '')}")
     print("\nmetadata:")
+    limit = None if args.full else 300
     for k, v in meta.items():
         if k == "units":
             continue
-        text = json.dumps(v, default=str)
-        print(f"  {k}: {text[:300]}{' ...' if len(text) > 300 else ''}")
+        text = json.dumps(v, default=str, indent=1 if args.full else None)
+        cut = limit is not None and len(text) > limit
+        print(f"  {k}: {text[:limit] if cut else text}{' ...' if cut else ''}")
     if "status" in df.columns:
         print("\nstatus counts:")
         print(df["status"].value_counts().to_string())
     num = df.select_dtypes("number")
     if not num.empty:
-        with pd.option_context("display.width", 160, "display.max_columns", 12):
+        with pd.option_context("display.width", 160, "display.max_columns", 12,
+                               "display.max_rows", None if args.full else 60):
             print("\nsummary:")
             print(num.describe().T[["mean", "std", "min", "max"]].to_string())
     return 0
@@ -95,22 +189,30 @@ def _cmd_inspect(args) -> int:
 
 def main(argv=None) -> int:
     """Entry point of the ``gearwalk`` command."""
-    ap = argparse.ArgumentParser(prog="gearwalk", description=__doc__)
+    from . import __version__
+
+    ap = argparse.ArgumentParser(prog="gearwalk", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--version", action="version", version=f"gearwalk {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
     sp = sub.add_parser("simulate", help="simulate one landing and print its criteria")
+    sp.add_argument("--params", metavar="FILE",
+                    help="parameter values from a YAML file ({name: value}, or a config's model:)")
     sp.add_argument("--set", action="append", metavar="NAME=VALUE",
-                    help="override a parameter (repeatable)")
+                    help="override a parameter (repeatable; after --params)")
     sp.add_argument("--out", help="save the time series to this Parquet file")
-    sp.add_argument("--plot", help="save a Fig. 4-style plot to this PNG")
+    sp.add_argument("--plot", help="save a Fig. 4-style plot (PNG, SVG, PDF, ...)")
     sp.add_argument("--json", action="store_true", help="print the criteria as JSON")
+    pp = sub.add_parser("params", help="list every parameter: unit, default, allowed range")
+    pp.add_argument("--json", action="store_true", help="as JSON")
     ip = sub.add_parser("inspect", help="print a Parquet file's schema, metadata and summary")
     ip.add_argument("path")
+    ip.add_argument("--full", action="store_true", help="all metadata and rows of the summary")
     args = ap.parse_args(argv)
+    from .io import ResultFileError
+
+    commands = {"simulate": _cmd_simulate, "params": _cmd_params, "inspect": _cmd_inspect}
     try:
-        return _cmd_simulate(args) if args.command == "simulate" else _cmd_inspect(args)
-    except ParameterError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    except FileNotFoundError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        return commands[args.command](args)
+    except (ParameterError, CliError, ResultFileError, OSError, ValueError) as exc:
+        print("error: " + " ".join(str(exc).split()), file=sys.stderr)
         return 2

@@ -8,8 +8,13 @@ start, before any job runs.
 
 from __future__ import annotations
 
-from .performance import settings_vector
+import itertools
+
 from .parameters import PARAMETERS, ParameterError, check_value, resolve
+from .performance import settings_vector
+
+# corners checked exhaustively up to this many ranges (2^12 = 4096 models), else the ends
+MAX_CORNER_RANGES = 12
 
 
 class ConfigError(ValueError):
@@ -49,6 +54,51 @@ def check_ranges(where: str, ranges: dict, model: dict | None = None) -> None:
                 resolve({**(model or {}), name: v})
             except ParameterError as exc:
                 raise ConfigError(f"{key}: end {v!r} gives an invalid model: {exc}") from None
+    check_corners(where, ranges, model)
+
+
+def check_corners(where: str, ranges: dict, model: dict | None = None) -> None:
+    """Every combination of range ends must give a valid model (ends valid alone may cross,
+    e.g. ``P_0: [0, 8.29]`` with ``P_x: [8.0, 8.31]`` puts some samples at ``P_0 >= P_x``)."""
+    names = list(ranges)
+    if len(names) < 2 or len(names) > MAX_CORNER_RANGES:
+        return
+    for ends in itertools.product(*(ranges[n] for n in names)):
+        corner = dict(zip(names, ends))
+        try:
+            resolve({**(model or {}), **corner})
+        except ParameterError as exc:
+            raise ConfigError(f"{where}: corner {corner} of the ranges gives an invalid model: "
+                              f"{exc}") from None
+
+
+def check_case(key: str, spec: dict, model: dict) -> None:
+    """An optimisation case: its variables' ranges, and start values known, inside and given."""
+    check_ranges(f"{key}.variables", spec["variables"], model)
+    base = resolve(model)
+    start = spec.get("start") or {}
+    for k, v in start.items():
+        if k not in spec["variables"]:
+            raise ConfigError(f"{key}.start.{k}: not a variable of the case; allowed: "
+                              + ", ".join(spec["variables"]))
+        lo, hi = spec["variables"][k]
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not lo <= v <= hi:
+            raise ConfigError(f"{key}.start.{k}: value {v!r} is outside its range [{lo}, {hi}]")
+    for k in spec["variables"]:
+        if k not in start:
+            v = base[k]
+            if v is None:
+                raise ConfigError(f"{key}.start.{k}: the baseline has no value of {k!r} "
+                                  "(none is set); give a start value")
+            lo, hi = spec["variables"][k]
+            if not lo <= v <= hi:
+                raise ConfigError(f"{key}.start.{k}: the baseline's {v!r} is outside the range "
+                                  f"[{lo}, {hi}]; give a start value inside it")
+
+
+def regression_terms(d: int, model: str) -> int:
+    """Coefficients of the sensitivity's response surface for ``d`` parameters."""
+    return 1 + d + (d + d * (d - 1) // 2 if model == "quadratic" else 0)
 
 
 def check_identification(ident: dict, config: dict) -> None:
@@ -85,7 +135,15 @@ def check_identification(ident: dict, config: dict) -> None:
 
 
 def check_config(config: dict) -> None:
-    """Check a whole study configuration; raise :class:`ConfigError` on the first fault."""
+    """Check a whole study configuration; raise :class:`ConfigError` on the first fault.
+
+    Checked at workflow start, before any job runs (README, "Bad input"): the model
+    resolves; criteria settings; every range (known names, low < high, each end and every
+    corner of the ranges a valid model); the DOE's size against the regression's terms;
+    optimisation starts known, inside their ranges and given where the baseline has no
+    value; NSGA-II's ``t_max`` beyond brake onset; runways and sink speeds valid; the
+    figure design one of the designs; the identification's forms and ensemble.
+    """
     model = config.get("model", {})
     try:
         resolve(model)
@@ -104,13 +162,27 @@ def check_config(config: dict) -> None:
         if doe["chunks"] > doe["n_samples"]:
             raise ConfigError(f"doe.chunks: value {doe['chunks']} exceeds doe.n_samples="
                               f"{doe['n_samples']}")
+        reg = (config.get("sensitivity") or {}).get("model", "auto")
+        need = regression_terms(len(doe["ranges"]), "quadratic" if reg == "quadratic"
+                                else "linear") + 5
+        if doe["n_samples"] <= need:
+            raise ConfigError(f"doe.n_samples: value {doe['n_samples']} is too few for the "
+                              f"{'quadratic' if reg == 'quadratic' else 'linear'} regression of "
+                              f"{len(doe['ranges'])} parameters; allowed: more than {need} "
+                              "(its terms + 5)")
     opt = config.get("optimisation")
+    cases = list((opt or {}).get("cases", {}))
     if opt:
         for case, spec in opt["cases"].items():
-            check_ranges(f"optimisation.cases.{case}.variables", spec["variables"], model)
+            check_case(f"optimisation.cases.{case}", spec, model)
     nsga = config.get("nsga2")
     if nsga:
         check_ranges("nsga2.variables", nsga["variables"], model)
+        try:
+            resolve({**model, "t_max": nsga["t_max"]})
+        except ParameterError as exc:
+            raise ConfigError(f"nsga2.t_max: value {nsga['t_max']} must exceed t_brake "
+                              f"({exc})") from None
     rob = config.get("robustness")
     if rob:
         for rw in rob["runways"]:
@@ -123,3 +195,7 @@ def check_config(config: dict) -> None:
                 resolve({**model, "sink_speed": v})
             except ParameterError as exc:
                 raise ConfigError(f"robustness.sink_speeds: {exc}") from None
+        designs = ["baseline", *cases, "pareto"]
+        if rob["figure_design"] not in designs:
+            raise ConfigError(f"robustness.figure_design: value {rob['figure_design']!r} is not "
+                              f"a design; allowed: {', '.join(designs)}")

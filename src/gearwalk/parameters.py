@@ -39,6 +39,13 @@ class ParameterError(ValueError):
     """A parameter name or value that the model does not accept."""
 
 
+# Documented limits (README, "Parameters"): the controller periods a run may take
+# (t_max / dt_ctrl: 2e6 is 2000 s at 1 ms, a 320 MB record at most) and the RK4
+# steps per period (dt_ctrl / dt).
+MAX_PERIODS = 2_000_000
+MAX_SUBSTEPS = 1000
+
+
 @dataclass(frozen=True)
 class Spec:
     """One parameter: default, unit, description and the allowed range."""
@@ -200,7 +207,8 @@ def units() -> dict:
     return {k: s.unit for k, s in PARAMETERS.items()}
 
 
-def _allowed(spec: Spec) -> str:
+def allowed(spec: Spec) -> str:
+    """What a parameter accepts, in words."""
     if spec.kind == "choice":
         return "one of " + ", ".join(repr(c) for c in spec.choices)
     lo = "" if spec.low is None else (f"> {spec.low:g}" if spec.low_open else f">= {spec.low:g}")
@@ -217,13 +225,13 @@ def check_value(name: str, value, spec: Spec):
     if spec.kind == "choice":
         if value not in spec.choices:
             raise ParameterError(f"parameter {name!r}: value {value!r} is not allowed; "
-                                 f"allowed: {_allowed(spec)}")
+                                 f"allowed: {allowed(spec)}")
         return value
     if spec.kind == "optional_real" and value is None:
         return None
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise ParameterError(f"parameter {name!r}: value {value!r} is not a number; "
-                             f"allowed: {_allowed(spec)}")
+                             f"allowed: {allowed(spec)}")
     v = float(value)
     bad = not math.isfinite(v)
     if spec.low is not None:
@@ -232,7 +240,7 @@ def check_value(name: str, value, spec: Spec):
         bad |= v > spec.high
     if bad:
         raise ParameterError(f"parameter {name!r}: value {value!r} is out of range; "
-                             f"allowed: {_allowed(spec)} [{spec.unit}]")
+                             f"allowed: {allowed(spec)} [{spec.unit}]")
     return v
 
 
@@ -271,9 +279,22 @@ def resolve(overrides: dict | None = None) -> dict:
     if params["dt"] > params["dt_ctrl"]:
         raise ParameterError(f"parameter 'dt': value {params['dt']} exceeds dt_ctrl="
                              f"{params['dt_ctrl']}; allowed: dt <= dt_ctrl")
+    if params["dt_ctrl"] / params["dt"] > MAX_SUBSTEPS + 1e-9:
+        raise ParameterError(f"parameter 'dt': value {params['dt']} needs more than "
+                             f"{MAX_SUBSTEPS} steps per controller period dt_ctrl="
+                             f"{params['dt_ctrl']}; allowed: dt >= dt_ctrl / {MAX_SUBSTEPS}")
+    if params["t_max"] / params["dt_ctrl"] > MAX_PERIODS:
+        raise ParameterError(f"parameters 't_max', 'dt_ctrl': t_max={params['t_max']} s at "
+                             f"dt_ctrl={params['dt_ctrl']} s is more than {MAX_PERIODS} "
+                             "controller periods; allowed: t_max / dt_ctrl <= "
+                             f"{MAX_PERIODS}")
     if params["t_max"] <= params["t_brake"]:
         raise ParameterError(f"parameter 't_max': value {params['t_max']} must exceed "
                              f"t_brake={params['t_brake']}")
+    if not params["v_stop"] < params["v_0"]:
+        raise ParameterError(f"parameters 'v_stop', 'v_0': the run ends when the speed drops "
+                             f"below v_stop={params['v_stop']}, which must be below the "
+                             f"touchdown speed v_0={params['v_0']}; allowed: v_stop < v_0")
     lo, hi = params["I_min"], params["I_max"]
     if lo is not None and hi is not None and not lo < hi:
         raise ParameterError(f"parameters 'I_min', 'I_max': need I_min < I_max; got "

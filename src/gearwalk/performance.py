@@ -65,6 +65,9 @@ def settings_vector(settings: dict | None = None) -> np.ndarray:
         raise ValueError(f"criteria setting 'window': value {w} must be a power of two >= 8")
     if not 0 <= int(s["overlap"]) < w:
         raise ValueError(f"criteria setting 'overlap': value {s['overlap']} must be in [0, window)")
+    if not 0 <= float(s["f_low"]) < float(s["f_high"]):
+        raise ValueError(f"criteria settings 'f_low', 'f_high': values {s['f_low']}, "
+                         f"{s['f_high']}; allowed: 0 <= f_low < f_high")
     return np.array([w, int(s["overlap"]), float(s["f_low"]), float(s["f_high"]),
                      float(s["sigma_window"])])
 
@@ -166,7 +169,8 @@ def criteria_kernel(t, x_f, lam, sigma, M_b, n, k_brake, dt_ctrl, settings, out)
         return
     out[C_XF] = x_f[n - 1]
     out[C_TSTOP] = t[n - 1]
-    k_brake = min(k_brake, n - 1)
+    if k_brake >= n:  # stopped before braking: nothing else is defined
+        return
     lmax = -np.inf
     tl = t[k_brake]
     smax = -np.inf

@@ -19,7 +19,8 @@ response. Confidence intervals: percentile bootstrap over the samples.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import logging
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
@@ -29,6 +30,8 @@ from .bounds import Bounds
 from .paper import TABLE3, TABLE3_RESPONSES, TABLE3_TOP5
 
 __all__ = ["contributions", "SensitivityResult", "compare_with_paper"]
+
+log = logging.getLogger(__name__)
 
 
 def _design_matrix(Z: np.ndarray, quadratic: bool):
@@ -85,6 +88,9 @@ class SensitivityResult:
         Per response: model used, R^2 and adjusted R^2 of both models, samples used.
     n_used, n_left_out : int
         Samples with status ``ok``, and those left out.
+    warnings : list of str
+        What the analysis had to fall back on (e.g. the linear surface where too
+        few samples allow no quadratic one).
     """
 
     table: pd.DataFrame
@@ -93,6 +99,7 @@ class SensitivityResult:
     fits: pd.DataFrame
     n_used: int
     n_left_out: int
+    warnings: list = field(default_factory=list)
 
 
 def _fit_response(designs: dict, y: np.ndarray, model: str, out: str):
@@ -189,7 +196,12 @@ def contributions(responses: pd.DataFrame, bounds: Bounds | dict | None = None,
     Z = bounds.to_symmetric(df[names].to_numpy(dtype=float))
     d = len(names)
     designs = {"linear": _design_matrix(Z, False), "quadratic": _design_matrix(Z, True)}
-    table, fits, chosen = {}, [], {}
+    table, fits, chosen, warnings = {}, [], {}, []
+    n_quad = designs["quadratic"][0].shape[1] + 5
+    if model == "auto" and len(df) <= n_quad:
+        warnings.append(f"only {len(df)} samples with status ok: a quadratic surface needs more "
+                        f"than {n_quad}; the linear one is used for every response")
+        log.warning(warnings[-1])
     for out in outputs:
         y = df[out].to_numpy(dtype=float)
         chosen[out], coef, fit = _fit_response(designs, y, model, out)
@@ -200,7 +212,7 @@ def contributions(responses: pd.DataFrame, bounds: Bounds | dict | None = None,
     ci_low, ci_high = _bootstrap(df, outputs, designs, chosen, names, bootstrap, confidence,
                                  seed, table)
     return SensitivityResult(table, ci_low, ci_high, pd.DataFrame(fits), int(ok.sum()),
-                             int(n_samples - ok.sum()))
+                             int(n_samples - ok.sum()), warnings)
 
 
 def compare_with_paper(res: SensitivityResult) -> tuple[pd.DataFrame, dict]:

@@ -57,13 +57,16 @@ from numba import njit, prange
 from .performance import CRITERIA, N_CRIT, criteria_from_series, criteria_kernel, settings_vector
 from .model import (I_RW, N_STATE, V_EPS, derivatives, mu_interp, prepare, slip_rate_bound,
                     tyre_state)
-from .parameters import INDEX, brake_index, pack, resolve
+from .parameters import INDEX, MAX_SUBSTEPS, brake_index, pack, resolve
 
 __all__ = ["SimulationResult", "simulate", "simulate_batch", "STATUS", "COLUMNS",
            "COLUMN_UNITS"]
 
-STATUS = ("ok", "t_max", "diverged")
-ST_OK, ST_TMAX, ST_DIV = 0, 1, 2
+STATUS = ("ok", "t_max", "diverged", "no_braking")
+ST_OK, ST_TMAX, ST_DIV, ST_NOBRAKE = 0, 1, 2, 3
+ST_FULL = -1  # internal: the record filled up before the run ended (it is run again, larger)
+# rows a record starts with (then grown fourfold as needed, up to t_max): 100 s at 1 ms
+INITIAL_ROWS = 100001
 
 COLUMNS = ("t", "x_f", "v_f", "z_f", "v_z", "lambda", "dlambda", "s", "ds", "sigma",
            "sigma_ref", "P_cmd", "P_b", "M_b", "v_w", "omega_t", "omega_w", "F_z", "f_x",
@@ -81,7 +84,6 @@ N_COL = len(COLUMNS)
 LEAN_COLUMNS = ("t", "x_f", "lambda", "sigma", "M_b")
 N_LEAN = len(LEAN_COLUMNS)
 L_T, L_XF, L_LAM, L_SIG, L_MB = range(N_LEAN)
-MAX_SUBSTEPS = 1000
 
 I_KP, I_KI, I_KD, I_P0, I_PX, I_PM, I_MSM = (INDEX[k] for k in
                                              ("K_p", "K_I", "K_D", "P_0", "P_x", "P_m", "M_sm"))
@@ -239,12 +241,15 @@ def run_packed(p, rec):
     p : ndarray
         Packed parameters (:func:`gearwalk.parameters.pack`).
     rec : ndarray, shape (rows, len(COLUMNS)) or (rows, len(LEAN_COLUMNS))
-        Filled with the series; its length bounds the simulated periods.
+        Filled with the series. When it is shorter than ``t_max`` needs and fills
+        up first, the run returns ``ST_FULL`` and must be run again with a
+        larger record (:func:`simulate` does).
 
     Returns
     -------
     rows, status, steps : int
-        Rows written, the status code (index of :data:`STATUS`) and RK4 steps.
+        Rows written, the status code (index of :data:`STATUS`, or ``ST_FULL``)
+        and RK4 steps.
     """
     dtc = p[I_DTC]
     y = np.zeros(N_STATE)
@@ -285,6 +290,7 @@ def run_packed(p, rec):
     k_brake = brake_index(p[I_TB], dtc)
     k_start = 0 if p[I_CSTART] > 0.5 else k_brake
     n_max = rec.shape[0]
+    n_total = int(math.ceil(p[I_TMAX] / dtc)) + 1  # rows up to t_max (as n_rows())
     I = 0.0
     D = 0.0
     xd_prev = 0.0
@@ -357,9 +363,12 @@ def run_packed(p, rec):
         _record(rec, k, t, y, p, tab, tyre, sig_ref, P_cmd, P_b, M_b)
         rows = k + 1
         if k > 0 and y[6] < p[I_VSTOP]:
-            status = ST_OK
+            status = ST_OK if k > k_brake else ST_NOBRAKE
+            break
+        if k == n_total - 1:
             break
         if k == n_max - 1:
+            status = ST_FULL
             break
         # integrate over [t, t + dtc] with M_b held
         rate = slip_rate_bound(F_z, R_g, v_w, p)
@@ -406,6 +415,11 @@ def _batch(P, settings, buffers, crit, status, steps, run_time):
         t0 = _clock()
         rec = buffers[numba.get_thread_id()]
         rows, st, ns = run_packed(P[i], rec)
+        cap = rec.shape[0]
+        while st == ST_FULL:  # a longer run than the buffer: grow fourfold (rare)
+            cap = 4 * cap
+            rec = np.empty((cap, N_LEAN))
+            rows, st, ns = run_packed(P[i], rec)
         status[i] = st
         steps[i] = ns
         criteria_kernel(rec[:, L_T], rec[:, L_XF], rec[:, L_LAM], rec[:, L_SIG], rec[:, L_MB],
@@ -479,8 +493,15 @@ def simulate(overrides: dict | None = None) -> SimulationResult:
     SimulationResult
     """
     params = resolve(overrides)
-    rec = np.empty((n_rows(params), N_COL))
-    rows, st, steps = run_packed(pack(params), rec)
+    p = pack(params)
+    total = n_rows(params)
+    cap = min(total, INITIAL_ROWS)
+    while True:  # memory follows the simulated time, not the allowed time
+        rec = np.empty((cap, N_COL))
+        rows, st, steps = run_packed(p, rec)
+        if st != ST_FULL:
+            break
+        cap = min(4 * cap, total)
     return SimulationResult(rec[:rows].copy(), STATUS[st], params, int(steps))
 
 
@@ -527,7 +548,7 @@ def simulate_batch(overrides_list, base: dict | None = None, settings: dict | No
     numba.set_parallel_chunksize(1)  # dynamic: run times vary (icy runs are 4x longer)
     # one record buffer per worker thread, reused from run to run (a fresh multi-MB array
     # per run costs page faults that serialise the threads)
-    buffers = np.empty((numba.get_num_threads(), n_max, N_LEAN))
+    buffers = np.empty((numba.get_num_threads(), min(n_max, INITIAL_ROWS), N_LEAN))
     _batch(P, settings_vector(settings), buffers, crit, status, steps, run_time)
     df = pd.DataFrame(crit, columns=list(CRITERIA))
     df["status"] = [STATUS[s] for s in status]

@@ -115,6 +115,7 @@ properties:
       chunks: {type: integer, minimum: 1}
       ranges:
         type: object
+        minProperties: 1
         additionalProperties: {$ref: "#/definitions/range"}
     required: [n_samples, seed, iterations, chunks, ranges]
     additionalProperties: false
@@ -152,6 +153,7 @@ properties:
     properties:
       variables:
         type: object
+        minProperties: 1
         additionalProperties: {$ref: "#/definitions/range"}
       pop_size: {type: integer, minimum: 4}
       generations: {type: integer, minimum: 1}
@@ -166,7 +168,7 @@ properties:
     properties:
       runways: {type: array, items: {type: string}, minItems: 1}
       sink_speeds: {type: array, items: {type: number}, minItems: 1}
-      figure_design: {enum: [baseline, structure_feedback, feedback, feedforward, pareto]}
+      figure_design: {type: string}
     required: [runways, sink_speeds, figure_design]
     additionalProperties: false
 required: [model, criteria, identification, doe, sensitivity, optimisation, nsga2, robustness]

@@ -14,7 +14,7 @@ res = contributions(df, model=s["model"], bootstrap=s["bootstrap"],
                     confidence=s["confidence"], seed=s["seed"])  # ranges: df's metadata
 log.info("samples used %d, left out (status not ok or non-finite) %d", res.n_used, res.n_left_out)
 wide, summary = compare_with_paper(res)
-summary.update({"n_used": res.n_used, "n_left_out": res.n_left_out,
+summary.update({"n_used": res.n_used, "n_left_out": res.n_left_out, "warnings": res.warnings,
                 "left_out_by_status": df.loc[df["status"] != "ok", "status"].value_counts().to_dict(),
                 "fits": res.fits.to_dict("records"), "settings": s})
 log.info("contributions [%%]:\n%s", res.table.round(2).to_string())
