@@ -10,6 +10,7 @@ include: "workflow/rules/validation.smk"
 include: "workflow/rules/identification.smk"
 include: "workflow/rules/doe.smk"
 include: "workflow/rules/sensitivity.smk"
+include: "workflow/rules/gsa.smk"
 include: "workflow/rules/optimisation.smk"
 include: "workflow/rules/pareto.smk"
 include: "workflow/rules/robustness.smk"
@@ -29,6 +30,10 @@ rule all:
         expand(rules.doe_chunk.output, chunk=CHUNKS),
         rules.doe.output,
         rules.sensitivity.output,
+        rules.gsa_sample.output,
+        expand(rules.gsa_chunk.output, chunk=GSA_CHUNKS),
+        rules.gsa_gather.output,
+        rules.gsa.output,
         expand(rules.optimise.output, case=CASES),
         rules.optima.output,
         rules.nsga2.output,

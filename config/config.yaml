@@ -2,6 +2,10 @@
 # Units: SI, pressures in MPa; see README "Parameters". Write floats with a dot and a
 # signed exponent (1.0e-3, 1.746e+6): YAML 1.1 reads 1e-3 as a string.
 
+results_dir: results  # every output goes under this folder (give a trial config its own)
+reference_data: null  # null: the paper's published numbers (gearwalk.paper); or a YAML file of
+                      # your own (layout: config/reference_template.yaml), for "ours vs theirs"
+
 # Baseline model: values handed to every stage on top of the package defaults (the
 # package defaults are the first study's model; config/table2_calibration.yaml keeps it).
 model:
@@ -138,7 +142,19 @@ sensitivity:
   confidence: 0.95
   seed: 7
 
-# Single-objective optimisation (Section 5.1): minimise lambda_max s.t. Eqs. 15-18
+# Global-sensitivity cross-check (SALib): delta and RBD-FAST on the DOE samples (no extra runs);
+# Sobol' S1/ST from a Saltelli design of n_base * (9 + 2) runs, simulated in `chunks` jobs
+gsa:
+  n_base: 512         # a power of two; 5632 runs, about 20 s on 2 cores
+  chunks: 4
+  seed: 13
+  resamples: 100      # bootstrap resamples of the confidence intervals
+  r2_trust: 0.7       # below this R^2 the regression's shares are marked untrusted
+
+# Single-objective optimisation (Section 5.1): minimise lambda_max s.t. Eqs. 15-18.
+# Any case name; per case `objective` (a criterion, default lambda_max) and `constraints`
+# (default Eqs. 15-18), each {criterion, max, of}: criterion <= max * (baseline's `of`), or
+# {criterion, max}: an absolute limit. Each case is a target: snakemake optimise_<case>.
 optimisation:
   references: self    # self: x_f0, A_lambda_max0, A_Mb_max0 from our baseline; paper: 488.4, 0.023, 6600
   penalty: 10.0       # exact penalty weight on the normalised constraint violations
@@ -189,6 +205,7 @@ nsga2:
   init_spread: 0.1    # initial population within +-10 % of each range around the feedforward optimum
   x_f_limit: 1.25     # extra constraint x_f <= 1.25 x_f0 (not in the paper; null: none)
   t_max: 30.0         # s; a run not stopped by then is infeasible (it is far beyond x_f_limit)
+  center_case: feedforward  # the case whose optimum the initial population surrounds (null: mid-range)
 
 # Robustness (Section 5.1.5): designs x runways x sink speeds
 robustness:

@@ -20,6 +20,10 @@ sensitivity:
   bootstrap: 50
   confidence: 0.9
   seed: 7
+gsa:
+  n_base: 8
+  chunks: 2
+  resamples: 10
 optimisation:
   starts: 2
   screen: 8

@@ -8,7 +8,7 @@ import yaml
 
 import gearwalk as gw
 from gearwalk.optimisation import FAILED, Problem, evaluate, optimise, references_from
-from gearwalk.pareto import run_nsga2
+from gearwalk.pareto import nsga2_constraints, run_nsga2
 
 # the study's (identified) model
 MODEL = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "config.yaml")
@@ -84,13 +84,18 @@ def test_screened_starts_are_spread_out(refs):
 def test_nsga2_resumes_to_the_same_front(refs, tmp_path):
     v = {"K_p": [10.0, 2000.0], "K_I": [0.0, 3000.0], "K_D": [0.0, 30.0], "b": [2.0, 1000.0]}
     center = {"K_p": 55.0, "K_I": 0.0, "K_D": 5.6, "b": 3.6}
-    kw = dict(pop_size=10, generations=5, seed=4, init_spread=0.2, x_f_limit=1.25)
-    full = run_nsga2(Problem(v, {**MODEL, "t_max": 30.0}, refs), center, **kw)
+    kw = dict(pop_size=10, generations=5, seed=4, init_spread=0.2)
+    con = nsga2_constraints(1.25)
+
+    def problem():
+        return Problem(v, {**MODEL, "t_max": 30.0}, refs, constraints=con)
+
+    full = run_nsga2(problem(), center, **kw)
     ck = tmp_path / "ck.pkl"
     with pytest.raises(KeyboardInterrupt):
-        run_nsga2(Problem(v, {**MODEL, "t_max": 30.0}, refs), center, checkpoint=ck, stop_after=2, **kw)
+        run_nsga2(problem(), center, checkpoint=ck, stop_after=2, **kw)
     assert ck.exists()
-    resumed = run_nsga2(Problem(v, {**MODEL, "t_max": 30.0}, refs), center, checkpoint=ck, **kw)
+    resumed = run_nsga2(problem(), center, checkpoint=ck, **kw)
     assert resumed.resumed_from == 2
     cols = ["K_p", "K_I", "K_D", "b", "x_f", "lambda_max"]
     assert len(full.front) > 0
@@ -100,12 +105,13 @@ def test_nsga2_resumes_to_the_same_front(refs, tmp_path):
     assert not ck.exists()
     # a checkpoint of other settings is not used
     with pytest.raises(KeyboardInterrupt):
-        run_nsga2(Problem(v, {**MODEL, "t_max": 30.0}, refs), center, checkpoint=ck, stop_after=1, **kw)
-    other = run_nsga2(Problem(v, {**MODEL, "t_max": 30.0}, refs), center, checkpoint=ck,
+        run_nsga2(problem(), center, checkpoint=ck, stop_after=1, **kw)
+    other = run_nsga2(problem(), center, checkpoint=ck,
                       **{**kw, "seed": 5})
     assert other.resumed_from == 0
     # the front is non-dominated and feasible
     F = full.front[["x_f", "lambda_max"]].to_numpy()
     for i in range(len(F)):
         assert not np.any(np.all(F <= F[i], axis=1) & np.any(F < F[i], axis=1))
-    assert (full.front[["g_A_lambda", "g_A_lambda_hf", "g_A_Mb_hf"]] <= 0).all().all()
+    assert (full.front[["g_A_lambda", "g_A_lambda_hf", "g_A_Mb_hf", "g_x_f"]] <= 0).all().all()
+    assert full.front["feasible"].all()  # the front's feasible is NSGA-II's own constraints

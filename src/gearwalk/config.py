@@ -72,9 +72,32 @@ def check_corners(where: str, ranges: dict, model: dict | None = None) -> None:
                               f"{exc}") from None
 
 
+def check_constraints(key: str, constraints) -> None:
+    """Constraints name known criteria; relative ones a criterion of the baseline."""
+    from .performance import CRITERIA
+
+    for i, c in enumerate(constraints or []):
+        for field_ in ("criterion", "of"):
+            if field_ in c and c[field_] not in CRITERIA:
+                raise ConfigError(f"{key}.constraints[{i}].{field_}: value {c[field_]!r} is not a "
+                                  f"criterion; allowed: {', '.join(CRITERIA)}")
+    names = [c["criterion"] for c in constraints or []]
+    if len(set(names)) != len(names):
+        raise ConfigError(f"{key}.constraints: a criterion appears twice ({names}); allowed: "
+                          "one limit per criterion")
+
+
 def check_case(key: str, spec: dict, model: dict) -> None:
-    """An optimisation case: its variables' ranges, and start values known, inside and given."""
+    """An optimisation case: its variables' ranges, objective, constraints, and start values
+    known, inside and given."""
+    from .performance import CRITERIA
+
     check_ranges(f"{key}.variables", spec["variables"], model)
+    obj = spec.get("objective", "lambda_max")
+    if obj not in CRITERIA:
+        raise ConfigError(f"{key}.objective: value {obj!r} is not a criterion; allowed: "
+                          + ", ".join(CRITERIA))
+    check_constraints(key, spec.get("constraints"))
     base = resolve(model)
     start = spec.get("start") or {}
     for k, v in start.items():
@@ -149,6 +172,13 @@ def check_config(config: dict) -> None:
         resolve(model)
     except ParameterError as exc:
         raise ConfigError(f"model: {exc}") from None
+    if config.get("reference_data"):
+        from .paper import load_reference
+
+        try:
+            load_reference(config["reference_data"])
+        except (ValueError, OSError) as exc:
+            raise ConfigError(str(exc)) from None
     try:
         settings_vector(config.get("criteria"))
     except ValueError as exc:
@@ -170,6 +200,15 @@ def check_config(config: dict) -> None:
                               f"{'quadratic' if reg == 'quadratic' else 'linear'} regression of "
                               f"{len(doe['ranges'])} parameters; allowed: more than {need} "
                               "(its terms + 5)")
+    gsa = config.get("gsa")
+    if gsa:
+        n = gsa["n_base"]
+        if n & (n - 1):
+            raise ConfigError(f"gsa.n_base: value {n} must be a power of two (the balance of the "
+                              "Sobol' sequence)")
+        if doe and gsa["chunks"] > n * (len(doe["ranges"]) + 2):
+            raise ConfigError(f"gsa.chunks: value {gsa['chunks']} exceeds the design's "
+                              f"{n * (len(doe['ranges']) + 2)} runs")
     opt = config.get("optimisation")
     cases = list((opt or {}).get("cases", {}))
     if opt:
@@ -178,6 +217,9 @@ def check_config(config: dict) -> None:
     nsga = config.get("nsga2")
     if nsga:
         check_ranges("nsga2.variables", nsga["variables"], model)
+        if nsga.get("center_case") and nsga["center_case"] not in cases:
+            raise ConfigError(f"nsga2.center_case: value {nsga['center_case']!r} is not an "
+                              f"optimisation case; allowed: {', '.join(cases)} or null")
         try:
             resolve({**model, "t_max": nsga["t_max"]})
         except ParameterError as exc:

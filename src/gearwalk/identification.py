@@ -35,7 +35,7 @@ import pandas as pd
 from scipy.stats import qmc, spearmanr
 
 from .bounds import Bounds
-from .paper import OPTIMA, TABLE2, TABLE7
+from .paper import PAPER, TABLE7, Reference
 from .parameters import resolve
 from .simulation import simulate_batch
 
@@ -68,23 +68,32 @@ def fixed_inertias(params: dict) -> dict:
     }
 
 
-def published_designs() -> list[dict]:
-    """The thirteen published operating points and their responses.
+def published_designs(reference: Reference = PAPER) -> list[dict]:
+    """The published operating points and their responses (the paper's: thirteen).
+
+    Parameters
+    ----------
+    reference : Reference
+        Where the targets come from (:data:`gearwalk.paper.PAPER`, or a user's data).
 
     Returns
     -------
     list of dict
         ``name`` (``baseline``, ``table4`` ... ``table7_9``), ``table``,
         ``overrides`` (the design's parameters; the baseline has none) and
-        ``targets`` (``{quantity: published value}``).
+        ``targets`` (``{quantity: published value}``). The Table 7 rows come in
+        the order of decreasing ``b``.
     """
+    t2 = reference.table2
     out = [{"name": "baseline", "table": 2, "overrides": {},
-            "targets": {q: TABLE2[q]["model"] for q in TABLE2_QUANTITIES}}]
-    for case, o in OPTIMA.items():
-        out.append({"name": f"table{o['table']}", "table": o["table"], "case": case,
+            "targets": {q: t2[q]["model"] for q in TABLE2_QUANTITIES if q in t2}}]
+    for case, o in reference.optima.items():
+        out.append({"name": f"table{o.get('table', case)}", "table": o.get("table", 4),
+                    "case": case,
                     "overrides": {k: float(v) for k, v in o["variables"].items()},
                     "targets": {"x_f": o["x_f"], "lambda_max": o["lambda_max"]}})
-    for i, (K_p, K_I, K_D, b, lam, xf) in enumerate(TABLE7, start=1):
+    rows = sorted(reference.table7, key=lambda r: -float(r[3]))
+    for i, (K_p, K_I, K_D, b, lam, xf) in enumerate(rows, start=1):
         out.append({"name": f"table7_{i}", "table": 7,
                     "overrides": {"K_p": float(K_p), "K_I": float(K_I), "K_D": float(K_D),
                                   "b": float(b)},
@@ -102,7 +111,8 @@ SECTION33 = {"A_lambda_max": 0.023, "A_Mb_max": 6600.0}
 SECTION514 = {"A_lambda": 0.004, "A_lambda_hf": 5.0e-4, "A_Mb_hf": 400.0}
 
 
-def secondary_table(criteria: pd.DataFrame, designs=None, tolerance: float = 0.10) -> pd.DataFrame:
+def secondary_table(criteria: pd.DataFrame, designs=None, tolerance: float = 0.10,
+                    reference: Reference = PAPER) -> pd.DataFrame:
     """The published statements on amplitudes and feasibility, checked for one parameter set.
 
     Rows (``kind``):
@@ -117,10 +127,14 @@ def secondary_table(criteria: pd.DataFrame, designs=None, tolerance: float = 0.1
       and Eq. 15 (``x_f <= x_f0``) for Tables 4-6, as the paper's optima
       satisfied them (one-sided).
 
+    The Section 3.3 rows take the reference's ``A_lambda_max0`` and ``A_Mb_max0``
+    (when it has them); the Section 5.1.4 rows are the paper's statements and
+    are checked for the paper only.
+
     ``z`` is the relative excess over the limit divided by ``tolerance`` (0 when
     satisfied), or the relative error divided by it for the two-sided rows.
     """
-    designs = designs or published_designs()
+    designs = designs or published_designs(reference)
     base = criteria.iloc[0]
     ok = (criteria["status"] == "ok").to_numpy()
     rows = []
@@ -132,7 +146,9 @@ def secondary_table(criteria: pd.DataFrame, designs=None, tolerance: float = 0.1
                      "ours": ours, "excess_pct": 100.0 * ratio, "z": z,
                      "two_sided": two_sided})
 
-    for q, v in SECTION33.items():
+    sec33 = {q: reference.references[f"{q}0"] for q in SECTION33
+             if f"{q}0" in reference.references}
+    for q, v in sec33.items():
         add("section 3.3", "baseline", q, float(base[q]) if ok[0] else np.nan, v, True)
     refs = {"A_lambda": 0.5 * base["A_lambda_max"], "A_lambda_hf": 0.1 * base["A_lambda_max"],
             "A_Mb_hf": 0.1 * base["A_Mb_max"], "x_f": base["x_f"]}
@@ -140,7 +156,7 @@ def secondary_table(criteria: pd.DataFrame, designs=None, tolerance: float = 0.1
         if d["table"] == 2:
             continue
         val = (lambda q: float(c[q]) if ok[i] else np.nan)
-        if d["table"] in (4, 5, 6):
+        if d["table"] in (4, 5, 6) and reference.is_paper:
             for q, v in SECTION514.items():
                 add("section 5.1.4", d["name"], q, val(q), v)
         for q in ("A_lambda", "A_lambda_hf", "A_Mb_hf") + (("x_f",) if d["table"] != 7 else ()):
@@ -221,13 +237,15 @@ def score(res: pd.DataFrame, tolerances=None, subset=None, secondary=None,
     t7 = res[res["table"] == 7]
     lam = t7[t7["quantity"] == "lambda_max"]
     xf = t7[t7["quantity"] == "x_f"]
-    if failed or len(lam) < 2:
+    trend = len(lam) >= 2
+    if failed or not trend:
         ratio = rho = rho_x = np.nan
         z_ratio = np.nan
-    else:
+    else:  # Table 7 rows come by decreasing b: ratio = lambda_max(smallest b) / (largest b)
         ours = lam["ours"].to_numpy()
+        theirs = lam["paper"].to_numpy()
         ratio = float(ours[-1] / ours[0])
-        z_ratio = (ratio - RATIO_PAPER) / tol["ratio"]
+        z_ratio = (ratio - theirs[-1] / theirs[0]) / tol["ratio"]
         rho = float(spearmanr(ours, lam["paper"].to_numpy()).statistic)
         rho_x = float(spearmanr(xf["ours"].to_numpy(), xf["paper"].to_numpy()).statistic)
     if failed:
@@ -242,8 +260,9 @@ def score(res: pd.DataFrame, tolerances=None, subset=None, secondary=None,
     absz = np.abs(np.where(np.isfinite(z), z, np.inf))
     i = int(np.argmax(absz))
     worst = f"{res['design'].iloc[i]} {res['quantity'].iloc[i]} {res['error_pct'].iloc[i]:+.1f} %"
-    meets = (not failed and bool(np.all(absz <= 1.0)) and abs(z_ratio) <= 1.0
-             and np.isfinite(rho) and rho >= tol["spearman"])
+    meets = (not failed and bool(np.all(absz <= 1.0))
+             and (not trend or (abs(z_ratio) <= 1.0 and np.isfinite(rho)
+                                and rho >= tol["spearman"])))
     out = {"J": J, "J_all": J_all, "max_abs_z": float(absz.max()),
            "n_met": int(np.sum(absz <= 1.0)), "n_targets": int(len(z)), "ratio": ratio,
            "z_ratio": float(z_ratio), "spearman": rho, "spearman_x_f": rho_x,
@@ -305,7 +324,8 @@ class Form:
                    dict(spec.get("start") or {}), spec.get("description", ""))
 
 
-def evaluate_values(form: Form, values_list, tolerances=None, designs=None, threads=None):
+def evaluate_values(form: Form, values_list, tolerances=None, designs=None, threads=None,
+                    reference: Reference = PAPER):
     """Simulate the published designs for each parameter set of a form.
 
     Parameters
@@ -315,8 +335,9 @@ def evaluate_values(form: Form, values_list, tolerances=None, designs=None, thre
         Values of the form's free parameters, one dict per parameter set.
     tolerances : dict, optional
     designs : list of dict, optional
-        :func:`published_designs` (default).
+        :func:`published_designs` of ``reference`` (default).
     threads : int, optional
+    reference : Reference
 
     Returns
     -------
@@ -327,7 +348,7 @@ def evaluate_values(form: Form, values_list, tolerances=None, designs=None, thre
     secondaries : list of DataFrame
         :func:`secondary_table` of each.
     """
-    designs = designs or published_designs()
+    designs = designs or published_designs(reference)
     runs = [{**form.options, **v, **d["overrides"]} for v in values_list for d in designs]
     df = simulate_batch(runs, threads=threads) if runs else pd.DataFrame()
     n = len(designs)
@@ -335,7 +356,7 @@ def evaluate_values(form: Form, values_list, tolerances=None, designs=None, thre
     for i in range(len(values_list)):
         crit = df.iloc[i * n:(i + 1) * n].reset_index(drop=True)
         res = residual_table(crit, designs, tolerances)
-        sec = secondary_table(crit, designs)
+        sec = secondary_table(crit, designs, reference=reference)
         tables.append(res)
         secondaries.append(sec)
         scores.append(score(res, tolerances, form.targets, sec, form.secondary_weight))
@@ -393,20 +414,22 @@ class FormResult:
 class _Evaluator:
     """Batched evaluation of unit-cube points of a form, with a history."""
 
-    def __init__(self, form, tolerances, threads):
+    def __init__(self, form, tolerances, threads, reference=PAPER):
         self.form = form
         self.tol = tolerances
         self.threads = threads
+        self.reference = reference
         self.records = []
         self.best = (np.inf, None, None, None, None)
-        self.designs = published_designs()
+        self.designs = published_designs(reference)
         self.n_designs = len(self.designs)
+        self.trend = sum(d["table"] == 7 for d in self.designs) >= 2
 
     def __call__(self, U, phase):
         U = np.atleast_2d(np.clip(U, 0.0, 1.0))
         values = [self.form.free.values_of(u) for u in U]
         scores, tables, secs = evaluate_values(self.form, values, self.tol, self.designs,
-                                               self.threads)
+                                               self.threads, self.reference)
         J = np.array([s["J"] for s in scores])
         for u, v, s, t, sec in zip(U, values, scores, tables, secs):
             rec = {**v, **{k: s[k] for k in ("J", "J_all", "max_abs_z", "n_met", "ratio",
@@ -425,7 +448,7 @@ class _Evaluator:
             r = z[:len(TABLE2_QUANTITIES)]
         else:
             zr = score["z_ratio"]
-            r = np.append(z, zr if np.isfinite(zr) else 0.0)
+            r = np.append(z, zr if np.isfinite(zr) else 0.0) if self.trend else z
         if self.form.secondary_weight > 0.0:
             zs = sec["z"].to_numpy(dtype=float)
             zs = np.where(np.isfinite(zs), zs, 1.0e3)
@@ -496,7 +519,7 @@ def _levenberg_marquardt(ev: _Evaluator, u0, max_iterations=20, fd_step=0.01, to
 
 def identify(form: Form, screen: int = 200, starts: int = 3, spread: float = 0.2,
              max_iterations: int = 20, fd_step: float = 0.01, seed: int = 1,
-             tolerances=None, threads=None) -> FormResult:
+             tolerances=None, threads=None, reference: Reference = PAPER) -> FormResult:
     """Fit a form's free values to the published results.
 
     Parameters
@@ -518,12 +541,14 @@ def identify(form: Form, screen: int = 200, starts: int = 3, spread: float = 0.2
     tolerances : dict, optional
         Overrides of :data:`DEFAULT_TOLERANCES`.
     threads : int, optional
+    reference : Reference
+        The targets (the paper's by default).
 
     Returns
     -------
     FormResult
     """
-    ev = _Evaluator(form, tolerances, threads)
+    ev = _Evaluator(form, tolerances, threads, reference)
     d = len(form.free)
     U = qmc.LatinHypercube(d=d, seed=seed).random(screen)
     J, _, _ = ev(U, "screening")
@@ -547,7 +572,7 @@ def identify(form: Form, screen: int = 200, starts: int = 3, spread: float = 0.2
 
 def refine_more(form: Form, history: pd.DataFrame, n: int = 3, spread: float = 0.2,
                 max_iterations: int = 12, fd_step: float = 0.01, tolerances=None,
-                threads=None) -> pd.DataFrame:
+                threads=None, reference: Reference = PAPER) -> pd.DataFrame:
     """Independent fits of a form: refinements from more of its screened points.
 
     The ``n`` best screened points (``phase == "screening"``) that lie at least
@@ -560,7 +585,7 @@ def refine_more(form: Form, history: pd.DataFrame, n: int = 3, spread: float = 0
     DataFrame
         The new evaluations (``phase`` = ``ensemble refine <k>``).
     """
-    ev = _Evaluator(form, tolerances, threads)
+    ev = _Evaluator(form, tolerances, threads, reference)
     names = list(form.free.names)
     U = form.free.to_unit(history[names].to_numpy(dtype=float))
     phase = history["phase"].astype(str)
@@ -659,26 +684,25 @@ def _published_effects(table: pd.DataFrame) -> dict:
     """lambda_max reductions of the published optima and the Table 7 trend, from residuals."""
     lam = table[table["quantity"] == "lambda_max"].set_index("design")["ours"]
     xf = table[table["quantity"] == "x_f"].set_index("design")["ours"]
-    out = {f"table{t} design: lambda_max reduction [%]": 100.0 * (1.0 - lam[f"table{t}"]
-                                                                  / lam["baseline"])
-           for t in (4, 5, 6)}
-    out["Table 7: lambda_max(b = 17) / lambda_max(b = 675)"] = lam["table7_9"] / lam["table7_1"]
-    out["Table 7: x_f(b = 17) - x_f(b = 675) [m]"] = xf["table7_9"] - xf["table7_1"]
+    out = {f"{d} design: lambda_max reduction [%]": 100.0 * (1.0 - lam[d] / lam["baseline"])
+           for d in lam.index if d != "baseline" and not d.startswith("table7_")}
+    t7 = [d for d in lam.index if d.startswith("table7_")]
+    if len(t7) >= 2:  # by decreasing b: the last has the smallest
+        out["Table 7: lambda_max(smallest b) / lambda_max(largest b)"] = lam[t7[-1]] / lam[t7[0]]
+        out["Table 7: x_f(smallest b) - x_f(largest b) [m]"] = xf[t7[-1]] - xf[t7[0]]
     return out
 
 
-def _paper_effects() -> dict:
-    lam0 = TABLE2["lambda_max"]["model"]
-    out = {f"table{o['table']} design: lambda_max reduction [%]": 100.0 * (1 - o["lambda_max"] / lam0)
-           for o in OPTIMA.values()}
-    out["Table 7: lambda_max(b = 17) / lambda_max(b = 675)"] = RATIO_PAPER
-    out["Table 7: x_f(b = 17) - x_f(b = 675) [m]"] = TABLE7[-1][5] - TABLE7[0][5]
-    return out
+def _reference_effects(designs: list) -> dict:
+    """The same effects as :func:`_published_effects`, from the reference's own numbers."""
+    t = pd.DataFrame([{"design": d["name"], "quantity": q, "ours": v}
+                      for d in designs for q, v in d["targets"].items()])
+    return _published_effects(t)
 
 
 def ensemble_study(members: list, cases: dict, settings: dict, references: str = "self",
                    penalty: float = 10.0, criteria_settings=None, tolerances=None,
-                   threads=None) -> EnsembleStudy:
+                   threads=None, reference: Reference = PAPER) -> EnsembleStudy:
     """Evaluate the published designs and re-run single-objective cases on each member.
 
     Parameters
@@ -702,25 +726,25 @@ def ensemble_study(members: list, cases: dict, settings: dict, references: str =
     -------
     EnsembleStudy
     """
-    from .optimisation import Problem, optimise, references_from, start_values
+    from .optimisation import optimise, problem_from_case, references_from, start_values
 
-    designs = published_designs()
+    designs = published_designs(reference)
     mrows, drows, crows = [], [], []
     effects = []
     for i, m in enumerate(members, start=1):
         label = f"{i}: {m['form']}"
         form = fixed_form(label, m["model"])
-        _, tables, _ = evaluate_values(form, [{}], tolerances, designs, threads)
+        _, tables, _ = evaluate_values(form, [{}], tolerances, designs, threads, reference)
         table = tables[0].assign(member=label)
         drows.append(table)
         eff = _published_effects(table)
         baseline = simulate_batch([m["model"]], settings=criteria_settings, threads=threads).iloc[0]
-        refs = references_from(references, baseline)
+        refs = references_from(references, baseline, reference)
         mrows.append({"member": label, "form": m["form"], "J_all": m["J_all"], **m["values"]})
         model = resolve(m["model"])
         for case, spec in cases.items():
-            problem = Problem(spec["variables"], m["model"], refs, criteria_settings,
-                              threads=threads, penalty=penalty)
+            problem = problem_from_case(spec, m["model"], refs, criteria_settings,
+                                        threads=threads, penalty=penalty)
             res = optimise(problem, start_values(spec, model), settings["pattern_search"],
                            settings["nelder_mead"], starts=settings["starts"],
                            seed=settings["seed"], screen=settings["screen"])
@@ -734,8 +758,9 @@ def ensemble_study(members: list, cases: dict, settings: dict, references: str =
             log.info("member %s, case %s: lambda_max -%.1f %%, x_f %.1f m, feasible %s",
                      label, case, imp, res.criteria["x_f"], res.feasible)
         effects.append(eff)
-    paper = {**_paper_effects(), **{f"{c} optimisation: lambda_max improvement [%]":
-                                    OPTIMA[c]["improvement"] for c in cases if c in OPTIMA}}
+    paper = {**_reference_effects(designs),
+             **{f"{c} optimisation: lambda_max improvement [%]": reference.optima[c]["improvement"]
+                for c in cases if c in reference.optima}}
     conc = []
     for key in (effects[0] if effects else {}):
         vals = np.array([e[key] for e in effects], dtype=float)
@@ -771,7 +796,8 @@ def _matches(model: dict, candidate: dict, rtol: float = 5e-3) -> bool:
 
 
 def gather(results: list, residuals: dict, secondary: dict, model: dict,
-           conclusions: pd.DataFrame | None = None, tolerances=None, threads=None) -> Gathered:
+           conclusions: pd.DataFrame | None = None, tolerances=None, threads=None,
+           reference: Reference = PAPER) -> Gathered:
     """Rank the forms, collect their residuals and score the study's own model.
 
     Parameters
@@ -809,7 +835,8 @@ def gather(results: list, residuals: dict, secondary: dict, model: dict,
     ranking.insert(0, "rank", np.arange(1, len(ranking) + 1))
     long = pd.concat([df.assign(form=f) for f, df in residuals.items()], ignore_index=True)
     study = fixed_form("study model", model)
-    scores, tables, secs = evaluate_values(study, [{}], tolerances, threads=threads)
+    scores, tables, secs = evaluate_values(study, [{}], tolerances, threads=threads,
+                                           reference=reference)
     matches = [r["form"] for r in results if _matches(model, r["model"])]
     summary = {"ranking": ranking.to_dict("records"), "best_form": ranking["form"].iloc[0],
                "study_model": {**scores[0], "matches_form": matches,

@@ -3,14 +3,19 @@
 Problem (Section 3.3): minimise ``lambda_max`` subject to Eqs. 15-18, written
 as normalised constraints ``g <= 0``::
 
-    g1 = x_f / x_f0 - 1                         (15)
-    g2 = A_lambda / (A_lambda_max0 / 2) - 1     (16)
-    g3 = A_lambda_hf / (A_lambda_max0 / 10) - 1 (17)
-    g4 = A_Mb_hf / (A_Mb_max0 / 10) - 1         (18)
+    g_x_f         = x_f / x_f0 - 1                         (15)
+    g_A_lambda    = A_lambda / (A_lambda_max0 / 2) - 1     (16)
+    g_A_lambda_hf = A_lambda_hf / (A_lambda_max0 / 10) - 1 (17)
+    g_A_Mb_hf     = A_Mb_hf / (A_Mb_max0 / 10) - 1         (18)
+
+A case may minimise any criterion instead (``objective``) and replace the
+constraints: each is ``{criterion, max, of}`` (``criterion <= max * of0``,
+``of0`` the baseline's value of the criterion ``of``) or ``{criterion, max}``
+(an absolute limit); :data:`PAPER_CONSTRAINTS` are Eqs. 15-18.
 
 A run that does not end ``ok`` (diverged, or never stopped) is infeasible with
 ``g = +inf``. Search: variables scaled to [0, 1] over their bounds; an exact
-penalty ``F = lambda_max / lambda_max0 + rho * sum(max(0, g_i))`` (``rho`` =
+penalty ``F = objective / objective0 + rho * sum(max(0, g_i))`` (``rho`` =
 ``penalty``, default 10) and ``F = 1e3`` for a failed run. The penalty is exact:
 for ``rho`` above the Lagrange multipliers a constrained minimum is a minimum
 of ``F``. Stage 1 is a generalised pattern search in MATLAB's style: poll the
@@ -18,7 +23,7 @@ of ``F``. Stage 1 is a generalised pattern search in MATLAB's style: poll the
 move to the best improving one and double the step, otherwise halve it; stop
 below ``min_step`` or at the budget. Stage 2 is scipy's Nelder-Mead (bounded)
 from the pattern-search result. The reported optimum is the feasible
-evaluation with the lowest ``lambda_max`` over both stages.
+evaluation with the lowest objective over both stages.
 """
 
 from __future__ import annotations
@@ -33,20 +38,28 @@ from scipy.stats import qmc
 
 from .bounds import Bounds
 from .io import read_json, write_json
-from .paper import OPTIMA, REFERENCES
+from .paper import OPTIMA, PAPER, Reference
 from .performance import CRITERIA
 from .simulation import simulate_batch
 
 log = logging.getLogger(__name__)
 
 __all__ = ["Problem", "references_from", "evaluate", "pattern_search", "optimise",
-           "OptimisationResult", "read_optimum", "CONSTRAINTS", "start_values"]
+           "OptimisationResult", "read_optimum", "CONSTRAINTS", "PAPER_CONSTRAINTS",
+           "start_values", "problem_from_case", "constraint_limit"]
 
-CONSTRAINTS = ("g_x_f", "g_A_lambda", "g_A_lambda_hf", "g_A_Mb_hf")
+# Eqs. 15-18: criterion <= max * (the baseline's value of `of`)
+PAPER_CONSTRAINTS = (
+    {"criterion": "x_f", "max": 1.0, "of": "x_f"},
+    {"criterion": "A_lambda", "max": 0.5, "of": "A_lambda_max"},
+    {"criterion": "A_lambda_hf", "max": 0.1, "of": "A_lambda_max"},
+    {"criterion": "A_Mb_hf", "max": 0.1, "of": "A_Mb_max"},
+)
+CONSTRAINTS = tuple(f"g_{c['criterion']}" for c in PAPER_CONSTRAINTS)
 FAILED = 1.0e3
 
 
-def references_from(source: str, baseline: dict) -> dict:
+def references_from(source: str, baseline: dict, reference: Reference = PAPER) -> dict:
     """Constraint references: ``self`` (our baseline's criteria) or ``paper``.
 
     Parameters
@@ -60,17 +73,16 @@ def references_from(source: str, baseline: dict) -> dict:
     Returns
     -------
     dict
-        ``x_f0``, ``A_lambda_max0``, ``A_Mb_max0``, ``lambda_max0`` and ``source``.
+        ``<criterion>0`` for every numeric criterion of the baseline (``x_f0``,
+        ``lambda_max0``, ``A_lambda_max0``, ...), with ``x_f0``,
+        ``A_lambda_max0`` and ``A_Mb_max0`` the paper's for ``paper``; and ``source``.
     """
-    if source == "paper":
-        ref = dict(REFERENCES)
-    elif source == "self":
-        ref = {"x_f0": baseline["x_f"], "A_lambda_max0": baseline["A_lambda_max"],
-               "A_Mb_max0": baseline["A_Mb_max"]}
-    else:
+    if source not in ("self", "paper"):
         raise ValueError(f"optimisation setting 'references': value {source!r} is not allowed; "
                          "allowed: 'self', 'paper'")
-    ref["lambda_max0"] = baseline["lambda_max"]
+    ref = {f"{k}0": float(v) for k, v in baseline.items() if k in CRITERIA}
+    if source == "paper":
+        ref.update(reference.references)
     ref["source"] = source
     return ref
 
@@ -86,6 +98,12 @@ class Problem:
     threads: int | None = None
     penalty: float = 10.0
     records: list = field(default_factory=list)
+    objective: str = "lambda_max"
+    constraints: tuple = PAPER_CONSTRAINTS
+
+    @property
+    def constraint_names(self) -> list:
+        return [f"g_{c['criterion']}" for c in self.constraints]
 
     @property
     def bounds(self) -> Bounds:
@@ -100,6 +118,14 @@ class Problem:
 
     def to_unit(self, x: dict):
         return self.bounds.unit_of(x)
+
+
+def problem_from_case(case: dict, model: dict, references: dict, settings=None,
+                      threads=None, penalty: float = 10.0) -> Problem:
+    """A :class:`Problem` from a config case (``variables``, ``objective``, ``constraints``)."""
+    return Problem(case["variables"], model, references, settings, threads=threads,
+                   penalty=penalty, objective=case.get("objective", "lambda_max"),
+                   constraints=tuple(case.get("constraints") or PAPER_CONSTRAINTS))
 
 
 def start_values(case: dict, model: dict) -> dict:
@@ -127,14 +153,15 @@ def start_values(case: dict, model: dict) -> dict:
     return start
 
 
-def constraint_values(df: pd.DataFrame, ref: dict) -> np.ndarray:
-    """Normalised constraints ``g`` (n x 4) of Eqs. 15-18; ``+inf`` for failed runs."""
-    G = np.column_stack([
-        df["x_f"] / ref["x_f0"] - 1.0,
-        df["A_lambda"] / (0.5 * ref["A_lambda_max0"]) - 1.0,
-        df["A_lambda_hf"] / (0.1 * ref["A_lambda_max0"]) - 1.0,
-        df["A_Mb_hf"] / (0.1 * ref["A_Mb_max0"]) - 1.0,
-    ])
+def constraint_limit(c: dict, ref: dict) -> float:
+    """The limit of one constraint: ``max * ref[of + "0"]``, or ``max`` when absolute."""
+    return c["max"] * ref[f"{c['of']}0"] if c.get("of") else float(c["max"])
+
+
+def constraint_values(df: pd.DataFrame, ref: dict, constraints=PAPER_CONSTRAINTS) -> np.ndarray:
+    """Normalised constraints ``g = value / limit - 1`` (n x m); ``+inf`` for failed runs."""
+    G = np.column_stack([df[c["criterion"]] / constraint_limit(c, ref) - 1.0
+                         for c in constraints])
     G[(df["status"] != "ok").to_numpy()] = np.inf
     return G
 
@@ -145,12 +172,13 @@ def evaluate(problem: Problem, U, stage: str) -> pd.DataFrame:
     over = [dict(zip(problem.names, map(float, x))) for x in X]
     df = simulate_batch(over, base=problem.base, settings=problem.settings,
                         threads=problem.threads)
-    G = constraint_values(df, problem.references)
+    G = constraint_values(df, problem.references, problem.constraints)
     viol = np.maximum(G, 0.0).sum(axis=1)
-    F = df["lambda_max"].to_numpy() / problem.references["lambda_max0"] + problem.penalty * viol
+    F = (df[problem.objective].to_numpy() / problem.references[f"{problem.objective}0"]
+         + problem.penalty * viol)
     F[~np.isfinite(F)] = FAILED
     rec = pd.concat([pd.DataFrame(X, columns=problem.names), df], axis=1)
-    for i, c in enumerate(CONSTRAINTS):
+    for i, c in enumerate(problem.constraint_names):
         rec[c] = G[:, i]
     rec["feasible"] = np.all(G <= 0.0, axis=1)
     rec["penalised"] = F
@@ -224,6 +252,8 @@ class OptimisationResult:
         The case's name.
     baseline : dict
         The baseline's ``x_f`` and ``lambda_max``.
+    objective : str
+        The criterion minimised.
     """
 
     variables: dict
@@ -234,24 +264,32 @@ class OptimisationResult:
     starts: list = field(default_factory=list)
     case: str = ""
     baseline: dict = field(default_factory=dict)
+    objective: str = "lambda_max"
+    evaluations: int = 0
 
     @property
     def improvement(self) -> float:
-        """Reduction of ``lambda_max`` against the baseline's [%]."""
-        return 100.0 * (1.0 - self.criteria["lambda_max"] / self.references["lambda_max0"])
+        """Reduction of the objective against the baseline's [%]."""
+        o = self.objective
+        return 100.0 * (1.0 - self.criteria[o] / self.references[f"{o}0"])
 
     def to_dict(self) -> dict:
         """The ``optimum.json`` record (everything but the history)."""
-        return {"case": self.case, "variables": self.variables, "criteria": self.criteria,
-                "feasible": self.feasible, "references": self.references,
+        return {"case": self.case, "objective": self.objective, "variables": self.variables,
+                "criteria": self.criteria, "feasible": self.feasible,
+                "references": self.references,
                 "start": self.starts[0] if self.starts else {}, "starts": self.starts,
-                "lambda_improvement_pct": self.improvement, "evaluations": len(self.history),
-                "baseline": self.baseline, "paper": OPTIMA.get(self.case)}
+                "improvement_pct": self.improvement,
+                "lambda_improvement_pct": (100.0 * (1.0 - self.criteria["lambda_max"]
+                                                    / self.references["lambda_max0"])),
+                "evaluations": len(self.history) or self.evaluations,
+                "baseline": self.baseline, "paper": OPTIMA.get(self.case)}  # the paper's numbers
 
     @classmethod
     def from_dict(cls, d: dict) -> "OptimisationResult":
         return cls(d["variables"], d["criteria"], d["feasible"], d["references"],
-                   pd.DataFrame(), d.get("starts", []), d.get("case", ""), d.get("baseline", {}))
+                   pd.DataFrame(), d.get("starts", []), d.get("case", ""), d.get("baseline", {}),
+                   d.get("objective", "lambda_max"), d.get("evaluations", 0))
 
     def write(self, path) -> None:
         """Write ``optimum.json``."""
@@ -299,10 +337,10 @@ def _nelder_mead(problem: Problem, u, step: float, nm: dict) -> None:
 
 
 def _best(problem: Problem, points) -> OptimisationResult:
-    """The feasible evaluation with the lowest lambda_max (else the lowest penalised F)."""
+    """The feasible evaluation with the lowest objective (else the lowest penalised F)."""
     hist = pd.concat(problem.records, ignore_index=True)
     feas = hist[hist["feasible"]]
-    best = (feas.loc[feas["lambda_max"].idxmin()] if len(feas)
+    best = (feas.loc[feas[problem.objective].idxmin()] if len(feas)
             else hist.loc[hist["penalised"].idxmin()])
     variables = {n: float(best[n]) for n in problem.names}
     crit = {k: float(best[k]) for k in CRITERIA}
@@ -312,7 +350,7 @@ def _best(problem: Problem, points) -> OptimisationResult:
     start_points = [dict(zip(problem.names, map(float, x)))
                     for x in problem.to_physical(np.array(points))]
     return OptimisationResult(variables, crit, bool(len(feas)), dict(problem.references), hist,
-                              start_points)
+                              start_points, objective=problem.objective)
 
 
 def optimise(problem: Problem, start: dict, pattern: dict | None = None,

@@ -1,6 +1,16 @@
-"""The paper's published numbers (Tables 2-7, Section 3.3) and side-by-side tables."""
+"""The paper's published numbers (Tables 2-7, Section 3.3) and side-by-side tables.
+
+The numbers the study is compared with form a :class:`Reference`: :data:`PAPER`
+by default, or a user's own (drop tests, flight data, another study) from a YAML
+file of the same layout (:func:`load_reference`; ``config/reference_template.yaml``
+is the paper's, written out). Any section may be left out; what is absent is not
+compared (and, in the identification, not fitted).
+"""
 
 from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
 
 import pandas as pd
 
@@ -55,42 +65,141 @@ TABLE7 = [
 ]
 
 
+@dataclass(frozen=True)
+class Reference:
+    """Published (or measured) results to compare with, in the layout of the paper's tables.
+
+    Attributes
+    ----------
+    name : str
+        How the report names the source ("the paper", "drop test 2025", ...).
+    table2 : dict
+        ``{quantity: {"unit", "model", "prototype"}}``: the baseline's results
+        (``model`` is what is compared and fitted).
+    references : dict
+        ``x_f0``, ``A_lambda_max0``, ``A_Mb_max0`` of Eqs. 15-18.
+    table3 : dict
+        ``{parameter: six percentages}`` (Table 3's five responses and the average).
+    optima : dict
+        ``{case: {"table", "x_f", "lambda_max", "improvement", "variables"}}``.
+    table7 : list
+        ``(K_p, K_I, K_D, b, lambda_max, x_f)`` rows.
+    """
+
+    name: str = "the paper"
+    table2: dict = field(default_factory=dict)
+    references: dict = field(default_factory=dict)
+    table3: dict = field(default_factory=dict)
+    optima: dict = field(default_factory=dict)
+    table7: list = field(default_factory=list)
+
+    @property
+    def is_paper(self) -> bool:
+        return self == PAPER
+
+    def table3_frame(self) -> pd.DataFrame:
+        """Table 3 as a DataFrame (percent; ``average`` column last)."""
+        return pd.DataFrame(self.table3, index=[*TABLE3_RESPONSES, "average"]).T
+
+    @property
+    def table3_top5(self) -> tuple:
+        t = self.table3_frame()
+        return tuple(t["average"].sort_values(ascending=False).index[:5]) if len(t) else ()
+
+    def to_dict(self) -> dict:
+        """Plain layout of the YAML file (what :func:`load_reference` reads)."""
+        return {"name": self.name, "table2": self.table2, "references": self.references,
+                "table3": {k: list(v) for k, v in self.table3.items()},
+                "optima": self.optima, "table7": [list(r) for r in self.table7]}
+
+
+PAPER = Reference("the paper", TABLE2, REFERENCES, TABLE3, OPTIMA, TABLE7)
+
+
+def load_reference(path=None) -> Reference:
+    """The reference data in ``path`` (YAML, the layout of :meth:`Reference.to_dict`), or
+    :data:`PAPER` when ``path`` is None.
+
+    Raises
+    ------
+    ValueError
+        For a missing file, unknown sections, or rows of the wrong length (the message
+        names the file and the section).
+    """
+    if path is None:
+        return PAPER
+    import yaml
+
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"reference_data: {path}: no such file")
+    data = yaml.safe_load(path.read_text()) or {}
+    known = {"name", "table2", "references", "table3", "optima", "table7"}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise ValueError(f"reference_data: {path}: unknown sections {unknown}; allowed: "
+                         + ", ".join(sorted(known)))
+    for k, v in (data.get("table3") or {}).items():
+        if len(v) != 6:
+            raise ValueError(f"reference_data: {path}: table3.{k} needs 6 values "
+                             "(x_f, lambda_max, A_lambda, A_lambda_hf, A_Mb_hf, average)")
+    for i, r in enumerate(data.get("table7") or []):
+        if len(r) != 6:
+            raise ValueError(f"reference_data: {path}: table7[{i}] needs 6 values "
+                             "(K_p, K_I, K_D, b, lambda_max, x_f)")
+    return Reference(str(data.get("name", path.stem)), data.get("table2") or {},
+                     data.get("references") or {},
+                     {k: tuple(v) for k, v in (data.get("table3") or {}).items()},
+                     data.get("optima") or {}, [tuple(r) for r in data.get("table7") or []])
+
+
+def reference_from_input(paths) -> Reference:
+    """The reference of a rule's ``reference`` input: a one-file list, or empty for the paper."""
+    paths = list(paths or [])
+    return load_reference(paths[0] if paths else None)
+
+
 def table3() -> pd.DataFrame:
     """The paper's Table 3 as a DataFrame (percent; ``average`` column last)."""
-    return pd.DataFrame(TABLE3, index=[*TABLE3_RESPONSES, "average"]).T
+    return PAPER.table3_frame()
 
 
-def optimum_table(case: str, variables: dict, criteria: dict, baseline: dict) -> pd.DataFrame:
+def optimum_table(case: str, variables: dict, criteria: dict, baseline: dict,
+                  reference: Reference = PAPER) -> pd.DataFrame:
     """Tables 4-6 layout for one case: the paper's row and ours.
 
     Columns: ``source``, ``x_f`` [m], ``x_f_change_pct`` (against the
     source's own baseline x_f), ``lambda_max`` [rad], ``lambda_improvement_pct``
     (reduction against the source's baseline lambda_max), then the variables.
     """
-    p = OPTIMA[case]
-    paper = {"source": f"paper (Table {p['table']})", "x_f": p["x_f"],
-             "x_f_change_pct": 100.0 * (p["x_f"] / TABLE2["x_f"]["model"] - 1.0),
-             "lambda_max": p["lambda_max"], "lambda_improvement_pct": p["improvement"],
-             **{k: float(v) for k, v in p["variables"].items()}}
+    rows = []
+    p = reference.optima.get(case)
+    if p is not None:  # a case of the reference's: its published row first
+        rows.append({"source": f"{reference.name} (Table {p.get('table', '-')})", "x_f": p["x_f"],
+                     "x_f_change_pct": 100.0 * (p["x_f"] / reference.table2["x_f"]["model"] - 1.0),
+                     "lambda_max": p["lambda_max"], "lambda_improvement_pct": p["improvement"],
+                     **{k: float(v) for k, v in p["variables"].items()}})
     ours = {"source": "this model", "x_f": criteria["x_f"],
             "x_f_change_pct": 100.0 * (criteria["x_f"] / baseline["x_f"] - 1.0),
             "lambda_max": criteria["lambda_max"],
             "lambda_improvement_pct": 100.0 * (1.0 - criteria["lambda_max"] / baseline["lambda_max"]),
             **variables}
-    return pd.DataFrame([paper, ours])
+    return pd.DataFrame(rows + [ours])
 
 
-def table7(front: pd.DataFrame, baseline: dict) -> pd.DataFrame:
+def table7(front: pd.DataFrame, baseline: dict, reference: Reference = PAPER) -> pd.DataFrame:
     """Table 7 layout: the paper's Pareto set and ours, % changes against each baseline.
 
     ``lambda_improvement_pct`` and ``x_f_improvement_pct`` are reductions (positive:
     better than the baseline), as the paper's brackets.
     """
     rows = []
-    for K_p, K_I, K_D, b, lam, xf in TABLE7:
-        rows.append({"source": "paper", "K_p": K_p, "K_I": K_I, "K_D": K_D, "b": b,
-                     "lambda_max": lam, "lambda_improvement_pct": 100.0 * (1 - lam / TABLE2["lambda_max"]["model"]),
-                     "x_f": xf, "x_f_improvement_pct": 100.0 * (1 - xf / TABLE2["x_f"]["model"])})
+    t2 = reference.table2
+    for K_p, K_I, K_D, b, lam, xf in reference.table7:
+        rows.append({"source": "paper" if reference.is_paper else reference.name,
+                     "K_p": K_p, "K_I": K_I, "K_D": K_D, "b": b, "lambda_max": lam,
+                     "lambda_improvement_pct": 100.0 * (1 - lam / t2["lambda_max"]["model"]),
+                     "x_f": xf, "x_f_improvement_pct": 100.0 * (1 - xf / t2["x_f"]["model"])})
     for r in front.sort_values("lambda_max", ascending=False).itertuples():
         rows.append({"source": "this model", "K_p": r.K_p, "K_I": r.K_I, "K_D": r.K_D, "b": r.b,
                      "lambda_max": r.lambda_max,

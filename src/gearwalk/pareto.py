@@ -33,21 +33,24 @@ from pymoo.core.problem import Problem as PymooProblem
 from pymoo.indicators.hv import HV
 
 from .io import atomic_path
-from .optimisation import FAILED, Problem, evaluate
+from .optimisation import FAILED, PAPER_CONSTRAINTS, Problem, evaluate
 
-__all__ = ["run_nsga2", "ParetoResult"]
+__all__ = ["run_nsga2", "ParetoResult", "NSGA2_CONSTRAINTS", "nsga2_constraints"]
 
 log = logging.getLogger(__name__)
 
 HV_REF = (1.2, 1.2)
 
 
+# Eq. 19's constraints: Eqs. 16-18
+NSGA2_CONSTRAINTS = tuple(c for c in PAPER_CONSTRAINTS if c["criterion"] != "x_f")
+
+
 class _Moo(PymooProblem):
-    def __init__(self, problem: Problem, n_gen=0, x_f_limit=None):
+    def __init__(self, problem: Problem, n_gen=0):
         super().__init__(n_var=len(problem.names), n_obj=2,
-                         n_ieq_constr=3 if x_f_limit is None else 4, xl=0.0, xu=1.0)
+                         n_ieq_constr=len(problem.constraints), xl=0.0, xu=1.0)
         self.problem = problem
-        self.x_f_limit = x_f_limit
         self.n_gen = n_gen
         self.calls = 0
 
@@ -56,10 +59,7 @@ class _Moo(PymooProblem):
         rec = evaluate(self.problem, x, f"generation {self.calls}")
         ok = (rec["status"] == "ok").to_numpy()
         F = np.column_stack([rec["x_f"], rec["lambda_max"]]).astype(float)
-        G = rec[["g_A_lambda", "g_A_lambda_hf", "g_A_Mb_hf"]].to_numpy(dtype=float)
-        if self.x_f_limit is not None:
-            lim = self.x_f_limit * self.problem.references["x_f0"]
-            G = np.column_stack([G, rec["x_f"].to_numpy(dtype=float) / lim - 1.0])
+        G = rec[self.problem.constraint_names].to_numpy(dtype=float)
         F[~ok] = FAILED
         G[~ok] = FAILED
         out["F"] = F
@@ -90,6 +90,13 @@ class ParetoResult:
     evaluations: pd.DataFrame
     hypervolume: pd.DataFrame
     resumed_from: int
+
+
+def nsga2_constraints(x_f_limit: float | None = None, constraints=NSGA2_CONSTRAINTS) -> tuple:
+    """NSGA-II's constraints: Eqs. 16-18 (or ``constraints``), plus ``x_f <= x_f_limit x_f0``
+    when a limit is given (a runway length; not in the paper, whose Eq. 19 has only 16-18)."""
+    extra = () if x_f_limit is None else ({"criterion": "x_f", "max": x_f_limit, "of": "x_f"},)
+    return tuple(constraints) + extra
 
 
 def _hash(obj) -> str:
@@ -125,14 +132,14 @@ def _load_checkpoint(ckpt: Path | None, stamp: str):
     return state
 
 
-def _fresh(problem, center, pop_size, generations, seed, init_spread, x_f_limit):
+def _fresh(problem, center, pop_size, generations, seed, init_spread):
     """A new NSGA-II around ``center``."""
     rng = np.random.default_rng(seed)
     c = problem.to_unit(center)
     X0 = np.clip(c + init_spread * (2.0 * rng.random((pop_size, len(c))) - 1.0), 0.0, 1.0)
     X0[0] = np.clip(c, 0.0, 1.0)
     algorithm = NSGA2(pop_size=pop_size, sampling=X0, eliminate_duplicates=True)
-    algorithm.setup(_Moo(problem, generations, x_f_limit), termination=("n_gen", generations),
+    algorithm.setup(_Moo(problem, generations), termination=("n_gen", generations),
                     seed=seed, verbose=False)
     return algorithm
 
@@ -157,23 +164,22 @@ def _front(algorithm, evals: pd.DataFrame) -> pd.DataFrame:
 
 
 def run_nsga2(problem: Problem, center: dict, pop_size: int = 80, generations: int = 200,
-              seed: int = 1, init_spread: float = 0.1, x_f_limit: float | None = None,
-              checkpoint=None, stop_after=None) -> ParetoResult:
-    """NSGA-II on ``[x_f, lambda_max]`` with Eqs. 16-18 as constraints.
+              seed: int = 1, init_spread: float = 0.1, checkpoint=None,
+              stop_after=None) -> ParetoResult:
+    """NSGA-II on ``[x_f, lambda_max]`` with the problem's constraints.
 
     Parameters
     ----------
     problem : Problem
-        Variables (bounds), baseline, references.
+        Variables (bounds), baseline, references and constraints (Eq. 19's
+        Eqs. 16-18, and a runway limit: :func:`nsga2_constraints`); a front
+        member's ``feasible`` is these constraints'.
     center : dict
         Point the initial population is drawn around (the feedforward optimum).
     pop_size, generations, seed : int
         NSGA-II settings.
     init_spread : float
         Half-width of the initial box around ``center``, as a fraction of each range.
-    x_f_limit : float, optional
-        Extra constraint ``x_f <= x_f_limit * x_f0`` (a runway length; not in
-        the paper, whose Eq. 19 has only Eqs. 16-18). ``None``: none.
     checkpoint : path-like, optional
         File to checkpoint every generation to and resume from.
     stop_after : int, optional
@@ -186,12 +192,12 @@ def run_nsga2(problem: Problem, center: dict, pop_size: int = 80, generations: i
     settings = {"variables": problem.variables, "base": problem.base, "refs": problem.references,
                 "criteria": problem.settings, "penalty": problem.penalty, "center": center,
                 "pop_size": pop_size, "generations": generations, "seed": seed,
-                "init_spread": init_spread, "x_f_limit": x_f_limit}
+                "init_spread": init_spread, "constraints": problem.constraints}
     stamp = _hash(settings)
     ckpt = Path(checkpoint) if checkpoint else None
     state = _load_checkpoint(ckpt, stamp)
     if state is None:
-        algorithm = _fresh(problem, center, pop_size, generations, seed, init_spread, x_f_limit)
+        algorithm = _fresh(problem, center, pop_size, generations, seed, init_spread)
         hv_rows = []
     else:
         algorithm = state["algorithm"]

@@ -16,6 +16,19 @@ import pandas as pd  # noqa: E402
 
 from .performance import stft_amplitude  # noqa: E402
 
+# the paper's symbols for labels (mathtext)
+PRETTY = {"x_f": "$x_f$", "lambda_max": r"$\lambda_{max}$", "A_lambda": r"$A_\lambda$",
+          "A_lambda_hf": r"$A_{\lambda}(\geq 10$ Hz$)$", "A_Mb_hf": r"$A_{Mb}(\geq 10$ Hz$)$",
+          "k_lambda": r"$k_\lambda$", "c_lambda": r"$c_\lambda$", "k_tx": "$k_{tx}$",
+          "c_tx": "$c_{tx}$", "P_0": "$P_0$", "P_x": "$P_x$", "K_p": "$K_p$", "K_I": "$K_I$",
+          "K_D": "$K_D$", "b": "$b$", "sigma": r"$\sigma$", "lambda": r"$\lambda$",
+          "M_b": "$M_b$", "sigma_max": r"$\sigma_{max}$", "A_lambda_max": r"$A_{\lambda max}$",
+          "A_Mb_max": "$A_{Mb\,max}$"}
+
+
+def _pretty(name: str) -> str:
+    return PRETTY.get(name, name)
+
 
 def _save(fig, path):
     from .io import atomic_path
@@ -308,4 +321,42 @@ def table7_trend(residuals, study=None, path=None):
     ax[1].set_title("(b) taxiing distance of the Table 7 designs", fontsize=10)
     fig.suptitle("Table 7 trend: the paper's Pareto designs on each identified form")
     fig.tight_layout()
+    _save(fig, path)
+
+
+def gsa_figure(indices, contributions, path):
+    """The GSA indices beside the regression contributions, one panel per response.
+
+    Each method's indices are shown as shares of their sum per response (so the
+    regression's percentages, Sobol' S1/ST, delta and RBD-FAST sit on one scale).
+    """
+    methods = ["regression", "sobol_S1", "sobol_ST", "delta", "rbd_fast_S1"]
+    labels = {"regression": "regression share", "sobol_S1": "Sobol' $S_1$",
+              "sobol_ST": "Sobol' $S_T$", "delta": r"$\delta$ (Borgonovo)",
+              "rbd_fast_S1": "RBD-FAST $S_1$"}
+    outs = list(dict.fromkeys(indices["response"]))
+    params = list(contributions.index)
+    fig, axes = plt.subplots(1, len(outs), figsize=(3.4 * len(outs), 4.8), sharey=True)
+    axes = np.atleast_1d(axes)
+    y = np.arange(len(params))
+    h = 0.8 / len(methods)
+    for ax, out in zip(axes, outs):
+        for k, m in enumerate(methods):
+            if m == "regression":
+                v = contributions[out].reindex(params).to_numpy(dtype=float)
+            else:
+                g = indices[(indices["response"] == out) & (indices["method"] == m)]
+                v = g.set_index("parameter")["index"].reindex(params).clip(lower=0).to_numpy()
+            tot = np.nansum(v)
+            ax.barh(y + (k - len(methods) / 2 + 0.5) * h, v / tot if tot > 0 else v, h,
+                    label=labels[m])
+        ax.set_title(_pretty(out), fontsize=10)
+        ax.set_xlabel("share of the response's total")
+        ax.grid(alpha=0.3, axis="x")
+    axes[0].set_yticks(y, [_pretty(p) for p in params])
+    axes[0].invert_yaxis()
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="lower center", ncol=len(methods),
+               fontsize=8)
+    fig.suptitle("Global sensitivity (SALib) beside the regression contributions")
+    fig.tight_layout(rect=(0, 0.07, 1, 0.95))
     _save(fig, path)

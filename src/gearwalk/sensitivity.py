@@ -27,7 +27,7 @@ import pandas as pd
 from scipy.stats import spearmanr
 
 from .bounds import Bounds
-from .paper import TABLE3, TABLE3_RESPONSES, TABLE3_TOP5
+from .paper import PAPER, TABLE3_RESPONSES, Reference
 
 __all__ = ["contributions", "SensitivityResult", "compare_with_paper"]
 
@@ -215,7 +215,8 @@ def contributions(responses: pd.DataFrame, bounds: Bounds | dict | None = None,
                              int(n_samples - ok.sum()), warnings)
 
 
-def compare_with_paper(res: SensitivityResult) -> tuple[pd.DataFrame, dict]:
+def compare_with_paper(res: SensitivityResult,
+                       reference: Reference = PAPER) -> tuple[pd.DataFrame, dict]:
     """Table 3 side by side: ours, the paper's and the difference per response.
 
     Returns
@@ -229,7 +230,12 @@ def compare_with_paper(res: SensitivityResult) -> tuple[pd.DataFrame, dict]:
         correlation of the average columns.
     """
     cols = [*TABLE3_RESPONSES, "average"]
-    paper = pd.DataFrame(TABLE3, index=cols).T
+    paper = reference.table3_frame()
+    if not len(paper):  # the reference has no Table 3: ours alone
+        wide = res.table.copy()
+        top5 = list(res.table["average"].sort_values(ascending=False).index[:5])
+        return wide, {"our_top5": top5, "paper_top5": [], "same_top5": None, "top5_overlap": [],
+                      "spearman_average": float("nan"), "spearman_p": float("nan")}
     params = [p for p in paper.index if p in res.table.index]
     out = {}
     for c in cols:
@@ -239,8 +245,9 @@ def compare_with_paper(res: SensitivityResult) -> tuple[pd.DataFrame, dict]:
     wide = pd.DataFrame(out)
     top5 = list(res.table["average"].sort_values(ascending=False).index[:5])
     rho = spearmanr(res.table.loc[params, "average"], paper.loc[params, "average"])
-    summary = {"our_top5": top5, "paper_top5": list(TABLE3_TOP5),
-               "same_top5": set(top5) == set(TABLE3_TOP5),
-               "top5_overlap": sorted(set(top5) & set(TABLE3_TOP5)),
+    theirs = list(reference.table3_top5)
+    summary = {"our_top5": top5, "paper_top5": theirs,
+               "same_top5": set(top5) == set(theirs),
+               "top5_overlap": sorted(set(top5) & set(theirs)),
                "spearman_average": float(rho.statistic), "spearman_p": float(rho.pvalue)}
     return wide, summary

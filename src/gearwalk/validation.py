@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import pandas as pd
 
 from .io import read_json, write_json
-from .paper import TABLE2
+from .paper import PAPER, Reference
 from .simulation import SimulationResult, simulate
 
 __all__ = ["Baseline", "run_baseline", "read_baseline", "table2"]
@@ -71,13 +71,14 @@ def run_baseline(model: dict, settings: dict | None = None) -> tuple[SimulationR
     return result, Baseline(result.params, result.criteria(settings))
 
 
-def table2(ours: dict) -> pd.DataFrame:
-    """Table 2 with our baseline beside the paper's two models.
+def table2(ours: dict, reference: Reference = PAPER) -> pd.DataFrame:
+    """Table 2 with our baseline beside the paper's two models (or the reference's values).
 
     Parameters
     ----------
     ours : dict
         Our criteria (keys ``x_f sigma_max lambda_max M_b_max``).
+    reference : Reference
 
     Returns
     -------
@@ -86,9 +87,9 @@ def table2(ours: dict) -> pd.DataFrame:
         ``paper_prototype``, ``this_model``, ``error_vs_paper_model_pct``.
     """
     rows = []
-    for q, ref in TABLE2.items():
+    for q, ref in reference.table2.items():
         v = float(ours[q])
-        rows.append({"quantity": q, "unit": ref["unit"], "paper_model": ref["model"],
-                     "paper_prototype": ref["prototype"], "this_model": v,
+        rows.append({"quantity": q, "unit": ref.get("unit", ""), "paper_model": ref["model"],
+                     "paper_prototype": ref.get("prototype"), "this_model": v,
                      "error_vs_paper_model_pct": 100.0 * (v / ref["model"] - 1.0)})
     return pd.DataFrame(rows)

@@ -15,7 +15,9 @@ try:
 except ConfigError as exc:
     raise WorkflowError(f"config error: {exc}")
 
-RESULTS = "results"
+RESULTS = config.get("results_dir", "results").rstrip("/")
+# the numbers compared with: the paper's (built in) or a file of the user's own
+REFERENCE = [config["reference_data"]] if config.get("reference_data") else []
 ENV = "../envs/gearwalk.yaml"
 
 

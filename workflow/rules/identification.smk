@@ -6,6 +6,8 @@ IDENT_DIR = f"{RESULTS}/identification"
 
 
 rule identify_form:
+    input:
+        reference=REFERENCE,
     output:
         result=f"{IDENT_DIR}/forms/{{form}}/result.json",
         residuals=f"{IDENT_DIR}/forms/{{form}}/residuals.csv",
@@ -33,6 +35,7 @@ rule identify_form:
 
 rule identify_ensemble:
     input:
+        reference=REFERENCE,
         results=expand(f"{IDENT_DIR}/forms/{{form}}/result.json", form=FORMS),
         histories=expand(f"{IDENT_DIR}/forms/{{form}}/history.parquet", form=FORMS),
     output:
@@ -64,6 +67,7 @@ rule identify_ensemble:
 
 rule identify:
     input:
+        reference=REFERENCE,
         results=expand(f"{IDENT_DIR}/forms/{{form}}/result.json", form=FORMS),
         residuals=expand(f"{IDENT_DIR}/forms/{{form}}/residuals.csv", form=FORMS),
         secondary=expand(f"{IDENT_DIR}/forms/{{form}}/secondary.csv", form=FORMS),

@@ -7,6 +7,7 @@ BASELINE_CRITERIA = f"{RESULTS}/validation/criteria.json"
 
 rule optimise:
     input:
+        reference=REFERENCE,
         baseline=BASELINE_CRITERIA,
     output:
         history=f"{RESULTS}/optimisation/{{case}}/history.parquet",
@@ -35,6 +36,7 @@ rule optimise:
 
 rule optima:
     input:
+        reference=REFERENCE,
         optima=expand(f"{RESULTS}/optimisation/{{case}}/optimum.json", case=CASES),
         baseline=BASELINE_CRITERIA,
     output:
@@ -55,3 +57,13 @@ rule optima:
         ENV
     script:
         "../scripts/optima.py"
+
+
+# each case a target of its own: snakemake optimise_<case>
+for _case in CASES:
+
+    rule:
+        name:
+            f"optimise_{_case}"
+        input:
+            expand(rules.optimise.output, case=_case),

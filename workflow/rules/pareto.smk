@@ -4,7 +4,12 @@ NSGA = plain(config["nsga2"])
 
 rule nsga2:
     input:
-        feedforward=f"{RESULTS}/optimisation/feedforward/optimum.json",
+        reference=REFERENCE,
+        center=(
+            [f"{RESULTS}/optimisation/{NSGA['center_case']}/optimum.json"]
+            if NSGA["center_case"]
+            else []
+        ),
         baseline=BASELINE_CRITERIA,
     output:
         front=f"{RESULTS}/pareto/front.parquet",

@@ -10,6 +10,10 @@ BENCHMARKS = [
         *[f"doe_chunk_{i}" for i in CHUNKS],
         "doe",
         "sensitivity",
+        "gsa_sample",
+        *[f"gsa_chunk_{i}" for i in GSA_CHUNKS],
+        "gsa_gather",
+        "gsa",
         *[f"optimise_{c}" for c in CASES],
         "optima",
         "nsga2",
@@ -21,6 +25,7 @@ BENCHMARKS = [
 
 rule report:
     input:
+        reference=REFERENCE,
         benchmarks=BENCHMARKS,
         table2=rules.validation.output.table2,
         baseline=rules.validation.output.criteria,

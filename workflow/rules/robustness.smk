@@ -3,6 +3,7 @@ ROB = plain(config["robustness"])
 
 rule robustness:
     input:
+        reference=REFERENCE,
         optima=expand(f"{RESULTS}/optimisation/{{case}}/optimum.json", case=CASES),
         front=rules.nsga2.output.front,
         baseline=BASELINE_CRITERIA,

@@ -3,6 +3,7 @@
 
 rule sensitivity:
     input:
+        reference=REFERENCE,
         responses=rules.doe.output.responses,
     output:
         table=f"{RESULTS}/sensitivity/contributions.csv",

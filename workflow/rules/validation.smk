@@ -1,4 +1,6 @@
 rule validation:
+    input:
+        reference=REFERENCE,
     output:
         series=f"{RESULTS}/validation/baseline.parquet",
         table2=f"{RESULTS}/validation/table2.csv",

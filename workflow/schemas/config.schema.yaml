@@ -10,7 +10,17 @@ definitions:
         additionalProperties: {$ref: "#/definitions/range"}
         minProperties: 1
       start: {type: object}
+      objective: {type: string}
+      constraints: {type: array, items: {$ref: "#/definitions/constraint"}, minItems: 1}
     required: [variables]
+    additionalProperties: false
+  constraint:
+    type: object
+    properties:
+      criterion: {type: string}
+      max: {type: number, exclusiveMinimum: 0}
+      of: {type: string}
+    required: [criterion, max]
     additionalProperties: false
   range:
     type: array
@@ -42,6 +52,10 @@ definitions:
       fatol: {type: number, exclusiveMinimum: 0}
     additionalProperties: false
 properties:
+  results_dir: {type: string, minLength: 1}
+  reference_data:
+    type: [string, "null"]
+    description: YAML file of published (or measured) results to compare with; null - the paper's
   model:
     type: object
     description: parameter overrides (names of gearwalk.parameters.PARAMETERS)
@@ -128,6 +142,16 @@ properties:
       seed: {type: integer, minimum: 0}
     required: [model, bootstrap, confidence, seed]
     additionalProperties: false
+  gsa:
+    type: object
+    properties:
+      n_base: {type: integer, minimum: 2}
+      chunks: {type: integer, minimum: 1}
+      seed: {type: integer, minimum: 0}
+      resamples: {type: integer, minimum: 1}
+      r2_trust: {type: number, minimum: 0, maximum: 1}
+    required: [n_base, chunks, seed, resamples, r2_trust]
+    additionalProperties: false
   optimisation:
     type: object
     properties:
@@ -140,12 +164,9 @@ properties:
       nelder_mead: {$ref: "#/definitions/nelder_mead"}
       cases:
         type: object
-        properties:
-          structure_feedback: {$ref: "#/definitions/case"}
-          feedback: {$ref: "#/definitions/case"}
-          feedforward: {$ref: "#/definitions/case"}
-        required: [structure_feedback, feedback, feedforward]
-        additionalProperties: false
+        minProperties: 1
+        propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
+        additionalProperties: {$ref: "#/definitions/case"}
     required: [references, penalty, starts, screen, seed, pattern_search, nelder_mead, cases]
     additionalProperties: false
   nsga2:
@@ -161,7 +182,9 @@ properties:
       init_spread: {type: number, exclusiveMinimum: 0, maximum: 1}
       x_f_limit: {type: [number, "null"], exclusiveMinimum: 0}
       t_max: {type: number, exclusiveMinimum: 0}
-    required: [variables, pop_size, generations, seed, init_spread, x_f_limit, t_max]
+      center_case: {type: [string, "null"]}
+      constraints: {type: array, items: {$ref: "#/definitions/constraint"}, minItems: 1}
+    required: [variables, pop_size, generations, seed, init_spread, x_f_limit, t_max, center_case]
     additionalProperties: false
   robustness:
     type: object
@@ -171,5 +194,5 @@ properties:
       figure_design: {type: string}
     required: [runways, sink_speeds, figure_design]
     additionalProperties: false
-required: [model, criteria, identification, doe, sensitivity, optimisation, nsga2, robustness]
+required: [model, criteria, identification, doe, sensitivity, gsa, optimisation, nsga2, robustness]
 additionalProperties: false

@@ -4,6 +4,7 @@ import pandas as pd
 
 from gearwalk.identification import gather
 from gearwalk.io import read_json, setup_logging, write_csv, write_json
+from gearwalk.paper import reference_from_input
 from gearwalk.plotting import table7_trend
 
 sm = snakemake  # noqa: F821
@@ -12,7 +13,8 @@ results = [read_json(p) for p in sm.input.results]
 residuals = {r["form"]: pd.read_csv(p) for r, p in zip(results, sm.input.residuals)}
 secondary = {r["form"]: pd.read_csv(p) for r, p in zip(results, sm.input.secondary)}
 g = gather(results, residuals, secondary, sm.params.model, pd.read_csv(sm.input.conclusions),
-           sm.params.tolerances, threads=sm.threads)
+           sm.params.tolerances, threads=sm.threads,
+           reference=reference_from_input(sm.input.reference))
 log.info("ranking:\n%s", g.ranking.to_string())
 log.info("study model: %s", {k: v for k, v in g.summary["study_model"].items() if k != "secondary"})
 write_csv(g.ranking, sm.output.ranking, index=False, float_format="%.6g")

@@ -3,6 +3,7 @@
 import time
 
 from gearwalk.identification import Form, identify
+from gearwalk.paper import reference_from_input
 from gearwalk.io import setup_logging, write_csv, write_json, write_parquet
 
 sm = snakemake  # noqa: F821
@@ -13,8 +14,11 @@ form = Form.from_config(sm.wildcards.form, spec)
 log.info("form %s: options %s, free %s, search %s", form.name, form.options,
          form.free.to_dict(), search)
 t0 = time.perf_counter()
-res = identify(form, tolerances=sm.params.tolerances, threads=sm.threads, **search)
-out = {**res.to_dict(), "search": search, "wall_time_s": time.perf_counter() - t0}
+reference = reference_from_input(sm.input.reference)
+res = identify(form, tolerances=sm.params.tolerances, threads=sm.threads, reference=reference,
+               **search)
+out = {**res.to_dict(), "search": search, "reference": reference.name,
+       "wall_time_s": time.perf_counter() - t0}
 log.info("form %s: J %.4f (all targets %.4f), %d/%d targets met, meets %s, %d evaluations",
          form.name, res.score["J"], res.score["J_all"], res.score["n_met"],
          res.score["n_targets"], res.score["meets"], res.evaluations)

@@ -5,7 +5,7 @@ import pandas as pd
 from gearwalk import simulate
 from gearwalk.io import setup_logging, write_csv, write_parquet
 from gearwalk.optimisation import read_optimum
-from gearwalk.paper import optimum_table
+from gearwalk.paper import optimum_table, reference_from_input
 from gearwalk.plotting import fig8
 from gearwalk.validation import read_baseline
 
@@ -14,12 +14,13 @@ log = setup_logging(sm.log[0])
 baseline = read_baseline(sm.input.baseline).criteria
 frames = {"baseline": simulate(sm.params.model).to_frame()}
 tables = []
+reference = reference_from_input(sm.input.reference)
 for case, path in zip(sm.params.cases, sm.input.optima):
     opt = read_optimum(path)
     frames[case] = simulate({**sm.params.model, **opt.variables}).to_frame()
-    t = optimum_table(case, opt.variables, opt.criteria, baseline)
+    t = optimum_table(case, opt.variables, opt.criteria, baseline, reference)
     t.insert(0, "case", case)
-    t["feasible"] = [True, opt.feasible]
+    t["feasible"] = [True] * (len(t) - 1) + [opt.feasible]
     tables.append(t)
 series = pd.concat([f.assign(design=k) for k, f in frames.items()], ignore_index=True)
 write_parquet(series, sm.output.series, metadata={"stage": "optima"})

@@ -3,8 +3,8 @@
 from dataclasses import replace
 
 from gearwalk.io import setup_logging, write_csv, write_parquet
-from gearwalk.optimisation import Problem, optimise, references_from, start_values
-from gearwalk.paper import OPTIMA, optimum_table
+from gearwalk.optimisation import optimise, problem_from_case, references_from, start_values
+from gearwalk.paper import OPTIMA, optimum_table, reference_from_input
 from gearwalk.parameters import resolve
 from gearwalk.validation import read_baseline
 
@@ -13,12 +13,13 @@ log = setup_logging(sm.log[0])
 name = sm.wildcards.case
 case, s = sm.params.case, sm.params.settings
 baseline = read_baseline(sm.input.baseline).criteria
-refs = references_from(s["references"], baseline)
+reference = reference_from_input(sm.input.reference)
+refs = references_from(s["references"], baseline, reference)
 log.info("case %s: variables %s; references (%s) %s", name, case["variables"], s["references"], refs)
 model = resolve(sm.params.model)
 start = start_values(case, model)
-problem = Problem(case["variables"], sm.params.model, refs, sm.params.criteria,
-                  threads=sm.threads, penalty=s["penalty"])
+problem = problem_from_case(case, sm.params.model, refs, sm.params.criteria,
+                            threads=sm.threads, penalty=s["penalty"])
 res = optimise(problem, start, s["pattern_search"], s["nelder_mead"], starts=s["starts"],
                seed=s["seed"], screen=s["screen"])
 res = replace(res, case=name, baseline={"lambda_max": baseline["lambda_max"], "x_f": baseline["x_f"]})
@@ -26,7 +27,8 @@ write_parquet(res.history, sm.output.history,
               metadata={"stage": f"optimise {name}", "references": refs, "start": start,
                         "baseline": model})
 res.write(sm.output.optimum)
-write_csv(optimum_table(name, res.variables, res.criteria, baseline), sm.output.table,
-          index=False, float_format="%.6g")
-log.info("lambda_max improvement %.2f %% (paper %.2f %%), feasible %s", res.improvement,
-         OPTIMA[name]["improvement"], res.feasible)
+write_csv(optimum_table(name, res.variables, res.criteria, baseline, reference), sm.output.table,
+          index=False, float_format="%.6g")  # the paper's row only for the paper's cases
+paper = OPTIMA.get(name)
+log.info("%s improvement %.2f %%%s, feasible %s", res.objective, res.improvement,
+         f" (paper {paper['improvement']:.2f} %)" if paper else "", res.feasible)

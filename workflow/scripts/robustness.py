@@ -2,6 +2,7 @@
 
 from gearwalk.io import read_metadata, read_parquet, setup_logging, write_csv, write_parquet
 from gearwalk.optimisation import read_optimum, references_from
+from gearwalk.paper import reference_from_input
 from gearwalk.plotting import fig9, fig10, heatmap
 from gearwalk.robustness import grid, pareto_pick, sweeps
 from gearwalk.validation import read_baseline
@@ -9,7 +10,8 @@ from gearwalk.validation import read_baseline
 sm = snakemake  # noqa: F821
 log = setup_logging(sm.log[0])
 r = sm.params.robustness
-refs = references_from(sm.params.references, read_baseline(sm.input.baseline).criteria)
+refs = references_from(sm.params.references, read_baseline(sm.input.baseline).criteria,
+                       reference_from_input(sm.input.reference))
 designs = {"baseline": {}}
 for case, path in zip(sm.params.cases, sm.input.optima):
     designs[case] = read_optimum(path).variables

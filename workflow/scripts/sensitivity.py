@@ -4,6 +4,7 @@ import pandas as pd
 
 from gearwalk.io import read_parquet, setup_logging, write_csv, write_json
 from gearwalk.plotting import pareto_of_effects
+from gearwalk.paper import reference_from_input
 from gearwalk.sensitivity import compare_with_paper, contributions
 
 sm = snakemake  # noqa: F821
@@ -13,7 +14,7 @@ df = read_parquet(sm.input.responses)
 res = contributions(df, model=s["model"], bootstrap=s["bootstrap"],
                     confidence=s["confidence"], seed=s["seed"])  # ranges: df's metadata
 log.info("samples used %d, left out (status not ok or non-finite) %d", res.n_used, res.n_left_out)
-wide, summary = compare_with_paper(res)
+wide, summary = compare_with_paper(res, reference_from_input(sm.input.reference))
 summary.update({"n_used": res.n_used, "n_left_out": res.n_left_out, "warnings": res.warnings,
                 "left_out_by_status": df.loc[df["status"] != "ok", "status"].value_counts().to_dict(),
                 "fits": res.fits.to_dict("records"), "settings": s})

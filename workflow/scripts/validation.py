@@ -2,6 +2,7 @@
 
 from gearwalk.io import setup_logging, write_csv, write_parquet
 from gearwalk.plotting import fig4, fig6
+from gearwalk.paper import reference_from_input
 from gearwalk.validation import run_baseline, table2
 
 sm = snakemake  # noqa: F821
@@ -11,7 +12,7 @@ log.info("baseline: status %s, %d rows, criteria %s", result.status, len(result.
          baseline.criteria)
 frame = result.to_frame()
 write_parquet(frame, sm.output.series, metadata={"stage": "validation", **baseline.to_dict()})
-table = table2(baseline.criteria)
+table = table2(baseline.criteria, reference_from_input(sm.input.reference))
 log.info("Table 2:\n%s", table.to_string())
 write_csv(table, sm.output.table2, index=False, float_format="%.6g")
 baseline.write(sm.output.criteria)

@@ -1,0 +1,79 @@
+# Global-sensitivity cross-check (issue 11): SALib's delta and RBD-FAST on the DOE samples,
+# Sobol' indices from a Saltelli design of its own (simulated in chunks).
+GSA = plain(config["gsa"])
+GSA_CHUNKS = range(GSA["chunks"])
+
+
+rule gsa_sample:
+    output:
+        samples=f"{RESULTS}/gsa/samples.parquet",
+    params:
+        ranges=DOE["ranges"],
+        n_base=GSA["n_base"],
+        seed=GSA["seed"],
+    resources:
+        mem_mb=400,
+        runtime=2,
+    log:
+        f"{RESULTS}/logs/gsa_sample.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/gsa_sample.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/gsa_sample.py"
+
+
+use rule doe_chunk as gsa_chunk with:
+    input:
+        samples=rules.gsa_sample.output.samples,
+    output:
+        chunk=f"{RESULTS}/gsa/chunks/chunk_{{chunk}}.parquet",
+    params:
+        model=MODEL,
+        criteria=CRITERIA,
+        chunks=GSA["chunks"],
+    log:
+        f"{RESULTS}/logs/gsa_chunk_{{chunk}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/gsa_chunk_{{chunk}}.tsv"
+
+
+use rule doe as gsa_gather with:
+    input:
+        samples=rules.gsa_sample.output.samples,
+        chunks=expand(f"{RESULTS}/gsa/chunks/chunk_{{chunk}}.parquet", chunk=GSA_CHUNKS),
+    output:
+        responses=f"{RESULTS}/gsa/responses.parquet",
+    log:
+        f"{RESULTS}/logs/gsa_gather.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/gsa_gather.tsv"
+
+
+rule gsa:
+    input:
+        doe=rules.doe.output.responses,
+        sobol=f"{RESULTS}/gsa/responses.parquet",
+        contributions=rules.sensitivity.output.table,
+        fits=rules.sensitivity.output.fits,
+    output:
+        indices=f"{RESULTS}/gsa/indices.csv",
+        agreement=f"{RESULTS}/gsa/agreement.csv",
+        summary=f"{RESULTS}/gsa/summary.json",
+        figure=report(f"{RESULTS}/gsa/gsa.png", caption="../report/figure.rst", category="Sensitivity"),
+    params:
+        resamples=GSA["resamples"],
+        seed=GSA["seed"],
+        r2_trust=GSA["r2_trust"],
+    resources:
+        mem_mb=600,
+        runtime=3,
+    log:
+        f"{RESULTS}/logs/gsa.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/gsa.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/gsa.py"
