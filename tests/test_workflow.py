@@ -203,15 +203,59 @@ def test_bad_config_fails_at_start(study, tmp_path, patch, needle):
     assert not (wd / "results").exists()
 
 
+FIGURES = ("fig4", "fig6", "ident_trend", "sensitivity_figure", "gsa_figure", "fig8", "fig12",
+           "hv_figure", "heatmap", "fig9", "fig10")
+
+
 def test_report_names_every_table_and_figure(study):
     text = (study / "results" / "report" / "report.html").read_text()
-    for name in ("Table 2", "Table 3", "Table 4", "Table 5", "Table 6", "Table 7", "Fig. 4",
-                 "Fig. 6", "Fig. 8", "Fig. 9", "Fig. 10", "Fig. 12", "Sensitivity bars",
-                 "Where and why we differ", "Provenance", "Identification"):
+    for name in ("Verdict", "Table 2", "Table 3", "Table 4", "Table 5", "Table 6", "Table 7",
+                 "Fig. 4", "Fig. 6", "Fig. 8", "Fig. 9", "Fig. 10", "Fig. 12", "Sensitivity bars",
+                 "Where and why we differ", "Provenance", "Identification", "Global-sensitivity"):
         assert name in text, name
-    assert text.count("data:image/png;base64,") == 10  # Figs. 4 6 8 9 10 12, bars, HV, heat map, trend
+    assert text.count("data:image/png;base64,") == len(FIGURES)
     assert "config sha256" in text and "git revision" in text
     assert "validation" in text and "nsga2" in text  # stage run times from the benchmarks
+    assert "Not the paper's study settings" in text  # the test config is smaller
+    import re
+
+    shown = re.sub(r"data:image/png;base64,[A-Za-z0-9+/=]+", "", text)
+    shown = shown.split("<details><summary>Configuration")[0]
+    assert not re.search(r"\de[+-]0\d", shown)  # readable numbers, no 2.51e+04
+    # every figure has its SVG beside the PNG
+    for f in (study / "results").rglob("*.png"):
+        if "screenshot" not in f.name:
+            assert f.with_suffix(".svg").exists(), f
+
+
+def test_report_renders_in_a_real_browser(study):
+    import os
+
+    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
+    if chromium is None:
+        if os.environ.get("GEARWALK_REQUIRE_BROWSER"):
+            raise AssertionError("chromium is required (.ci/run installs Debian's package)")
+        pytest.skip("chromium not installed (.ci/run installs it)")
+    page = (study / "results" / "report" / "report.html").resolve().as_uri()
+    flags = ["--headless=new", "--no-sandbox", "--disable-gpu", "--hide-scrollbars"]
+    dom = subprocess.run([chromium, *flags, "--virtual-time-budget=5000", "--dump-dom", page],
+                         capture_output=True, text=True, timeout=120).stdout
+    # the summary table comes first, with a verdict per row
+    assert dom.index('id="verdict"') < dom.index('id="identification"')
+    assert dom.count('class="v"') >= 15
+    # every figure is an image with its data
+    assert dom.count('class="fig"') == len(FIGURES)
+    # the interactive plot was drawn by its script: one circle per point
+    import re
+
+    m = re.search(r'id="pareto-plot"[^>]*data-rendered="(\d+)"', dom)
+    assert m and int(m.group(1)) == dom.count('class="pt ours"') + dom.count('class="pt paper"')
+    assert dom.count('class="pt paper"') == 9
+    shot = ROOT / "results" / "report" / "screenshot.png"
+    shot.parent.mkdir(parents=True, exist_ok=True)
+    subprocess.run([chromium, *flags, "--window-size=1400,1600", f"--screenshot={shot}", page],
+                   capture_output=True, timeout=120, check=True)
+    assert shot.stat().st_size > 50000
 
 
 def test_snakemake_report_and_inspect(study, tmp_path):

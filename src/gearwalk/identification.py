@@ -36,6 +36,7 @@ from scipy.stats import qmc, spearmanr
 
 from .bounds import Bounds
 from .paper import PAPER, TABLE7, Reference
+from .progress import Progress
 from .parameters import resolve
 from .simulation import simulate_batch
 
@@ -461,7 +462,7 @@ class _Evaluator:
 
 
 def _levenberg_marquardt(ev: _Evaluator, u0, max_iterations=20, fd_step=0.01, tol=1e-4,
-                         phase="refine"):
+                         phase="refine", bar=None):
     """Bounded Levenberg-Marquardt on the normalised residuals in the unit cube.
 
     Each iteration evaluates the forward-difference Jacobian (``n`` perturbed
@@ -475,6 +476,8 @@ def _levenberg_marquardt(ev: _Evaluator, u0, max_iterations=20, fd_step=0.01, to
     J, r = float(J[0]), zs[0]
     mu = 1e-2
     for it in range(max_iterations):
+        if bar is not None:
+            bar.update(step=1)
         if J >= FAILED_J:
             break
         # forward differences away from the nearer bound
@@ -559,9 +562,14 @@ def identify(form: Form, screen: int = 200, starts: int = 3, spread: float = 0.2
             break
         if all(np.linalg.norm(U[i] - q) >= spread for q in points):
             points.append(U[i])
+    bar = Progress(len(points) * max_iterations, f"identify {form.name}")
     for k, u0 in enumerate(points):
-        u, Jk = _levenberg_marquardt(ev, u0, max_iterations, fd_step, phase=f"refine {k + 1}")
+        bar.update((k * max_iterations))
+        u, Jk = _levenberg_marquardt(ev, u0, max_iterations, fd_step, phase=f"refine {k + 1}",
+                                     bar=bar)
         log.info("form %s: refinement %d/%d ends at J %.4f", form.name, k + 1, len(points), Jk)
+    bar.update(len(points) * max_iterations)
+    bar.close()
     J_best, u_best, s_best, t_best, sec_best = ev.best
     values = form.free.values_of(u_best)
     hist = ev.history

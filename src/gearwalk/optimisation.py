@@ -40,6 +40,7 @@ from .bounds import Bounds
 from .io import read_json, write_json
 from .paper import OPTIMA, PAPER, Reference
 from .performance import CRITERIA
+from .progress import Progress
 from .simulation import simulate_batch
 
 log = logging.getLogger(__name__)
@@ -189,7 +190,7 @@ def evaluate(problem: Problem, U, stage: str) -> pd.DataFrame:
 
 
 def pattern_search(problem: Problem, u0, initial_step=0.125, min_step=1.0e-3,
-                   max_evaluations=400):
+                   max_evaluations=400, label="pattern search"):
     """Generalised pattern search with a complete, batched 2n-point poll.
 
     Returns
@@ -203,6 +204,7 @@ def pattern_search(problem: Problem, u0, initial_step=0.125, min_step=1.0e-3,
     evals = 1
     step = initial_step
     it = 0
+    bar = Progress(max_evaluations, label)
     while step >= min_step and evals < max_evaluations:
         it += 1
         poll = []
@@ -224,9 +226,11 @@ def pattern_search(problem: Problem, u0, initial_step=0.125, min_step=1.0e-3,
             step = min(2.0 * step, 0.5)
         else:
             step *= 0.5
+        bar.update(evals)
         if it % 5 == 0:
             log.info("pattern search: iteration %d, %d evaluations, step %.4g, F %.5f", it, evals,
                      step, F)
+    bar.close()
     return u, F, step
 
 
@@ -393,7 +397,8 @@ def optimise(problem: Problem, start: dict, pattern: dict | None = None,
     points = _start_points(problem, start, starts, seed, screen)
     best_ps = None
     for k, u0 in enumerate(points):
-        u, F, step = pattern_search(problem, u0, **pattern)
+        u, F, step = pattern_search(problem, u0, **pattern,
+                                    label=f"pattern search {k + 1}/{len(points)}")
         log.info("pattern search %d/%d done: F %.5f, step %.4g, %d evaluations so far", k + 1,
                  len(points), F, step, sum(len(r) for r in problem.records))
         if best_ps is None or F < best_ps[1]:

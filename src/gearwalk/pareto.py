@@ -34,6 +34,7 @@ from pymoo.indicators.hv import HV
 
 from .io import atomic_path
 from .optimisation import FAILED, PAPER_CONSTRAINTS, Problem, evaluate
+from .progress import Progress
 
 __all__ = ["run_nsga2", "ParetoResult", "NSGA2_CONSTRAINTS", "nsga2_constraints"]
 
@@ -207,15 +208,19 @@ def run_nsga2(problem: Problem, center: dict, pop_size: int = 80, generations: i
         hv_rows = state["hv"]
         log.info("resuming NSGA-II from generation %d of %d", len(hv_rows), generations)
     resumed = len(hv_rows)
+    bar = Progress(generations, "NSGA-II generations")
+    bar.update(resumed)
     while algorithm.has_next():
         algorithm.next()
         gen = len(hv_rows) + 1
+        bar.update(gen)
         hv, nf = _hv(algorithm.opt, problem.references)
         hv_rows.append({"generation": gen, "hypervolume": hv, "n_front": nf})
         if ckpt:
             _save_checkpoint(ckpt, stamp, algorithm, problem, hv_rows)
         if stop_after is not None and gen >= stop_after:
             raise KeyboardInterrupt(f"stopped after generation {gen} (stop_after)")
+    bar.close()
     evals = pd.concat(problem.records, ignore_index=True)
     front = _front(algorithm, evals)
     if ckpt and ckpt.exists():

@@ -1,6 +1,8 @@
 """Figures of the paper, regenerated from the (Parquet) results.
 
-Every function takes DataFrames as read from the results and writes one PNG.
+Every function takes DataFrames as read from the results and writes one PNG
+(200 dpi) and, beside it, the same figure as SVG (same name, ``.svg``).
+Labels use the paper's symbols.
 """
 
 from __future__ import annotations
@@ -30,12 +32,20 @@ def _pretty(name: str) -> str:
     return PRETTY.get(name, name)
 
 
+DPI = 200
+
+
 def _save(fig, path):
+    """Write ``path`` (its suffix's format) and, for a PNG, the SVG beside it."""
     from .io import atomic_path
 
+    path = Path(path)
     try:
         with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=110, bbox_inches="tight", format=Path(path).suffix[1:] or "png")
+            fig.savefig(tmp, dpi=DPI, bbox_inches="tight", format=path.suffix[1:] or "png")
+        if path.suffix.lower() == ".png":
+            with atomic_path(path.with_suffix(".svg")) as tmp:
+                fig.savefig(tmp, bbox_inches="tight", format="svg")
     finally:
         plt.close(fig)
 
@@ -58,10 +68,10 @@ def fig4(series: dict, path, title="Fig. 4: baseline (this model)"):
         ax[1, 0].plot(df["t"], df["lambda"], lw=0.8, label=label)
         ax[1, 1].plot(df["t"], df["M_b"], lw=0.8, label=label)
     first = next(iter(series.values()))
-    ax[0, 1].plot(first["t"], first["sigma_ref"], "k--", lw=0.8, label="target")
-    for a, lab in zip(ax.flat, ["(a) taxiing distance x_f [m]", "(b) slip sigma [-]",
-                                "(c) gear-walk angle lambda [rad]",
-                                "(d) brake torque M_b [N m]"]):
+    ax[0, 1].plot(first["t"], first["sigma_ref"], "k--", lw=0.8, label=r"target $\sigma_{ref}$")
+    for a, lab in zip(ax.flat, ["(a) taxiing distance $x_f$ [m]", r"(b) slip $\sigma$ [-]",
+                                r"(c) gear-walk angle $\lambda$ [rad]",
+                                "(d) brake torque $M_b$ [N m]"]):
         a.set_title(lab, fontsize=10)
         a.grid(alpha=0.3)
     ax[0, 1].set_ylim(-0.1, 1.05)
@@ -98,8 +108,8 @@ def fig6(df, path, t_brake=1.0, settings=None):
     d = df[df["t"] >= t_brake - 1e-9]
     fs = 1.0 / float(df["t"].iloc[1] - df["t"].iloc[0])
     fig, ax = plt.subplots(2, 2, figsize=(12, 7.5))
-    for a, col, lab, unit in [(ax[0, 0], "lambda", "(a) gear walk", "rad"),
-                              (ax[0, 1], "M_b", "(b) brake torque", "N m")]:
+    for a, col, lab, unit in [(ax[0, 0], "lambda", r"(a) gear walk $\lambda$", "rad"),
+                              (ax[0, 1], "M_b", "(b) brake torque $M_b$", "N m")]:
         t, f, A = stft_amplitude(d[col].to_numpy(), fs, int(s["window"]), int(s["overlap"]),
                                  t0=float(d["t"].iloc[0]))
         keep = f <= 40.0
@@ -115,11 +125,12 @@ def fig6(df, path, t_brake=1.0, settings=None):
         f, Am = _fft_window(df, "M_b", t0, t1)
         f, Al = _fft_window(df, "lambda", t0, t1)
         keep = (f >= 2.0) & (f <= 40.0)
-        a.plot(f[keep], Am[keep], "k", label="brake torque [N m]")
-        a.set_ylabel("M_b amplitude [N m]")
+        h1 = a.plot(f[keep], Am[keep], "k", label="brake torque $M_b$ [N m] (left axis)")
+        a.set_ylabel("$M_b$ amplitude [N m]")
         a2 = a.twinx()
-        a2.plot(f[keep], Al[keep], "r", label="gear walk [rad]")
-        a2.set_ylabel("lambda amplitude [rad]", color="r")
+        h2 = a2.plot(f[keep], Al[keep], "r", label=r"gear walk $\lambda$ [rad] (right axis)")
+        a2.set_ylabel(r"$\lambda$ amplitude [rad]", color="r")
+        a.legend(handles=h1 + h2, fontsize=8, loc="upper right")
         a.set_title(f"({'c' if t0 < 5 else 'd'}) FFT {t0}-{t1} s", fontsize=9)
         a.set_xlabel("f [Hz]")
         a.grid(alpha=0.3)
@@ -188,58 +199,75 @@ def _panels(frames: dict, cols, titles, path, suptitle, ncols=2):
 
 
 def fig8(series, path):
-    """Fig. 8: slip, gear walk and brake torque of the optima against the baseline.
+    """Fig. 8 as the paper's three panels: (a) slip with the target, (b) gear walk, (c) torque.
 
     ``series`` has a ``design`` column (``baseline`` and the case names).
     """
     frames = {d: g for d, g in series.groupby("design", sort=False)}
-    _panels(frames, ["sigma", "lambda", "M_b"],
-            ["(a) slip sigma [-]", "(b) gear-walk angle lambda [rad]", "(c) brake torque M_b [N m]"],
-            path, "Fig. 8: single-objective optima against the baseline (this model)", ncols=3)
+    fig, ax = plt.subplots(1, 3, figsize=(16, 4.6), sharex=True)
+    for k, (label, df) in enumerate(frames.items()):
+        color = f"C{k}"
+        ax[0].plot(df["t"], df["sigma"], lw=0.8, color=color, label=label)
+        ax[0].plot(df["t"], df["sigma_ref"], "--", lw=1.0, color=color, alpha=0.8)
+        ax[1].plot(df["t"], df["lambda"], lw=0.8, color=color, label=label)
+        ax[2].plot(df["t"], df["M_b"], lw=0.8, color=color, label=label)
+    ax[0].plot([], [], "k--", lw=1.0, label=r"targets $\sigma_{ref}$ (dashed)")
+    ax[0].set_ylim(-0.05, 1.02)
+    for a, title in zip(ax, [r"(a) slip rate $\sigma$ [-]", r"(b) gear-walk angle $\lambda$ [rad]",
+                             "(c) braking torque $M_b$ [N m]"]):
+        a.set_title(title, fontsize=10)
+        a.set_xlabel("t [s]")
+        a.grid(alpha=0.3)
+    ax[0].legend(fontsize=8)
+    fig.suptitle("Fig. 8: single-objective optima against the baseline (this model)")
+    fig.tight_layout()
+    _save(fig, path)
 
 
 def fig9(series, path, design="feedforward"):
     """Fig. 9: one design on each runway (``runway`` column)."""
     frames = {rw: g for rw, g in series.groupby("runway", sort=False)}
     _panels(frames, ["x_f", "sigma", "lambda", "M_b"],
-            ["(a) taxiing distance x_f [m]", "(b) slip sigma [-]", "(c) gear walk lambda [rad]",
-             "(d) brake torque M_b [N m]"], path, f"Fig. 9: runway surfaces, {design} design")
+            ["(a) taxiing distance $x_f$ [m]", r"(b) slip $\sigma$ [-]",
+             r"(c) gear walk $\lambda$ [rad]", "(d) brake torque $M_b$ [N m]"], path,
+            f"Fig. 9: runway surfaces, {design} design")
 
 
 def fig10(series, path, design="feedforward"):
     """Fig. 10: one design at each sink speed (``sink_speed`` column)."""
     frames = {f"{v:g} m/s": g for v, g in series.groupby("sink_speed", sort=False)}
     _panels(frames, ["lambda", "s", "sigma", "M_b"],
-            ["(a) gear walk lambda [rad]", "(b) shock-absorber stroke s [m]", "(c) slip sigma [-]",
-             "(d) brake torque M_b [N m]"], path, f"Fig. 10: sink speeds, {design} design")
+            [r"(a) gear walk $\lambda$ [rad]", "(b) shock-absorber stroke $s$ [m]",
+             r"(c) slip $\sigma$ [-]", "(d) brake torque $M_b$ [N m]"], path,
+            f"Fig. 10: sink speeds, {design} design")
 
 
-def fig12(front, optima: dict, baseline: dict, path):
-    """Fig. 12: the Pareto front, the baseline, the single-objective optima, the paper's set."""
-    from .paper import TABLE2, TABLE7
+def fig12(front, optima: dict, baseline: dict, path, reference=None):
+    """Fig. 12 on one set of axes: our front and optima, the paper's Table 7 and baseline."""
+    from .paper import PAPER
 
-    fig, ax = plt.subplots(1, 2, figsize=(13, 5))
-    a = ax[0]
-    a.plot(front["x_f"], front["lambda_max"], "o-", ms=4, label=f"NSGA-II front ({len(front)})")
-    a.plot(baseline["x_f"], baseline["lambda_max"], "k*", ms=14, label="baseline")
-    for (case, opt), m in zip(optima.items(), ["s", "^", "D"]):
-        a.plot(opt.criteria["x_f"], opt.criteria["lambda_max"], m, ms=9, label=case)
-    a.set_xlabel("x_f [m]")
-    a.set_ylabel("lambda_max [rad]")
-    a.set_title("this model", fontsize=10)
+    reference = reference or PAPER
+    fig, a = plt.subplots(figsize=(8.5, 5.6))
+    f = front.sort_values("x_f")
+    a.plot(f["x_f"], f["lambda_max"], "o-", ms=4, lw=1, label=f"this model: NSGA-II front ({len(f)})")
+    a.plot(baseline["x_f"], baseline["lambda_max"], "*", color="C0", ms=15, mec="k",
+           label="this model: baseline")
+    for (case, opt), m in zip(optima.items(), ["s", "^", "D", "v", "P", "X"]):
+        a.plot(opt.criteria["x_f"], opt.criteria["lambda_max"], m, color="C2", ms=8, mec="k",
+               label=f"this model: {case} optimum")
+    if reference.table7:
+        t7 = np.array(reference.table7, dtype=float)
+        a.plot(t7[:, 5], t7[:, 4], "o-", color="C3", ms=6, lw=1.5,
+               label=f"{reference.name}: Table 7 ({len(t7)})")
+    if "x_f" in reference.table2:
+        a.plot(reference.table2["x_f"]["model"], reference.table2["lambda_max"]["model"], "*",
+               color="C3", ms=15, mec="k", label=f"{reference.name}: baseline")
+    a.set_xlabel("taxiing distance $x_f$ [m]")
+    a.set_ylabel(r"peak gear-walk angle $\lambda_{max}$ [rad]")
     a.grid(alpha=0.3)
     a.legend(fontsize=8)
-    b = ax[1]
-    t7 = np.array(TABLE7, dtype=float)
-    b.plot(t7[:, 5], t7[:, 4], "o-", color="tab:red", label="paper, Table 7")
-    b.plot(TABLE2["x_f"]["model"], TABLE2["lambda_max"]["model"], "k*", ms=14,
-           label="paper baseline")
-    b.set_xlabel("x_f [m]")
-    b.set_ylabel("lambda_max [rad]")
-    b.set_title("the paper", fontsize=10)
-    b.grid(alpha=0.3)
-    b.legend(fontsize=8)
-    fig.suptitle("Fig. 12: Pareto front of lambda_max against x_f")
+    a.set_title("Fig. 12: Pareto front of $\\lambda_{max}$ against $x_f$, ours and the paper's",
+                fontsize=11)
     fig.tight_layout()
     _save(fig, path)
 
@@ -249,33 +277,36 @@ def hypervolume_plot(hv, path):
     fig, ax = plt.subplots(figsize=(6, 3.5))
     ax.plot(hv["generation"], hv["hypervolume"])
     ax.set_xlabel("generation")
-    ax.set_ylabel("hypervolume (normalised, ref 1.2, 1.2)")
+    ax.set_ylabel("hypervolume of the feasible front\n(objectives / baseline, reference point 1.2, 1.2)")
     ax.grid(alpha=0.3)
     _save(fig, path)
 
 
 def heatmap(grid, path):
-    """Heat maps of lambda_max and x_f over designs x (runway, sink speed); returns the table."""
+    """Heat maps of lambda_max and x_f over designs x (runway, sink speed), coloured relative
+    to the baseline in the same condition (each runway's own scale); returns the table."""
     g = grid.copy()
-    g["condition"] = g["runway"] + " " + g["sink_speed"].map(lambda v: f"{v:g}")
+    g["condition"] = g["runway"] + " " + g["sink_speed"].map(lambda v: f"{v:g} m/s")
     lam = g.pivot_table(index="design", columns="condition", values="lambda_max", sort=False)
     xf = g.pivot_table(index="design", columns="condition", values="x_f", sort=False)
     st = g.pivot_table(index="design", columns="condition", values="status",
                        aggfunc=lambda s: ",".join(sorted(set(s))), sort=False)
-    fig, ax = plt.subplots(1, 2, figsize=(2.0 + 1.6 * lam.shape[1], 1.5 + 0.55 * len(lam)))
-    for a, tab, title, fmt in [(ax[0], lam, "lambda_max [rad]", "{:.4f}"), (ax[1], xf, "x_f [m]", "{:.0f}")]:
-        m = a.imshow(tab.to_numpy(dtype=float), aspect="auto", cmap="viridis")
-        a.set_xticks(range(tab.shape[1]), tab.columns, rotation=45, ha="right", fontsize=8)
-        a.set_yticks(range(tab.shape[0]), tab.index, fontsize=8)
+    fig, ax = plt.subplots(1, 2, figsize=(3.0 + 2.0 * lam.shape[1], 2.0 + 0.6 * len(lam)))
+    for a, tab, title, fmt in [(ax[0], lam, r"$\lambda_{max}$ [rad]", "{:.4f}"),
+                               (ax[1], xf, "$x_f$ [m]", "{:.0f}")]:
+        rel = tab / tab.loc["baseline"] if "baseline" in tab.index else tab / tab.mean()
+        m = a.imshow(rel.to_numpy(dtype=float), aspect="auto", cmap="RdBu_r", vmin=0.6, vmax=1.4)
+        a.set_xticks(range(tab.shape[1]), tab.columns, rotation=35, ha="right", fontsize=9)
+        a.set_yticks(range(tab.shape[0]), tab.index, fontsize=9)
         for i in range(tab.shape[0]):
             for j in range(tab.shape[1]):
-                txt = fmt.format(tab.iat[i, j])
+                txt = fmt.format(tab.iat[i, j]) + f"\n{100 * (rel.iat[i, j] - 1):+.0f} %"
                 if st.iat[i, j] != "ok":
                     txt += f"\n{st.iat[i, j]}"
-                a.text(j, i, txt, ha="center", va="center", fontsize=7, color="w")
-        a.set_title(title, fontsize=10)
-        fig.colorbar(m, ax=a)
-    fig.suptitle("Robustness grid: designs x runway and sink speed [m/s]")
+                a.text(j, i, txt, ha="center", va="center", fontsize=8)
+        a.set_title(f"{title}: value and change against the baseline", fontsize=10)
+        fig.colorbar(m, ax=a, label="ratio to the baseline (same runway and sink speed)")
+    fig.suptitle("Robustness grid: designs x runway and sink speed")
     fig.tight_layout()
     _save(fig, path)
     out = pd.concat({"lambda_max": lam, "x_f": xf, "status": st}, axis=1)

@@ -1,10 +1,13 @@
 """The reproduction report: one self-contained HTML file from the study's results.
 
-Everything shown is read from the results (Parquet, CSV, JSON, PNG): tables of
-the paper's numbers beside ours with the differences (Tables 2-7), every
-figure (4, 6, 8, 9, 10, 12, the sensitivity bars, the robustness heat map),
-the unpublished parameters and their calibration, where and why we differ, and
-provenance (config hash, package versions, git revision, stage run times).
+Everything shown is read from the results (Parquet, CSV, JSON, PNG). The page
+opens with the verdict: each published result, the paper's value, ours, the
+difference and whether it is reproduced (by the tolerances stated beside the
+table), then a table of contents; then the identification of the unpublished
+parts, Tables 2-7 with the paper's numbers beside ours, every figure (embedded),
+an interactive Pareto front (inline SVG and script, works offline), the
+robustness claims, where and why we differ, and provenance. The HTML comes from
+a Jinja2 template (``templates/report.html.j2``).
 """
 
 from __future__ import annotations
@@ -13,37 +16,67 @@ import base64
 import hashlib
 import html
 import json
+import math
 import platform
 import subprocess
 from importlib import metadata
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
-from .paper import OPTIMA, REFERENCES
+from .paper import PAPER, Reference
 
-PACKAGES = ("gearwalk", "numpy", "scipy", "pandas", "pyarrow", "numba", "pymoo", "matplotlib",
-            "snakemake")
+__all__ = ["build_report", "verdicts", "fmt", "config_differences", "spread_pick"]
 
-SECTIONS = ("Table 2", "Table 3", "Table 4", "Table 5", "Table 6", "Table 7", "Fig. 4", "Fig. 6",
-            "Fig. 8", "Fig. 9", "Fig. 10", "Fig. 12", "sensitivity bars")
+PACKAGES = ("gearwalk", "numpy", "scipy", "pandas", "pyarrow", "numba", "pymoo", "SALib",
+            "matplotlib", "jinja2", "snakemake")
 
-CSS = """body{font-family:sans-serif;max-width:1200px;margin:2em auto;color:#222}
-table{border-collapse:collapse;margin:0.5em 0 1.2em;font-size:13px}
-td,th{border:1px solid #bbb;padding:3px 7px;text-align:right}th{background:#eee}
-img{max-width:100%;border:1px solid #ddd;margin:0.3em 0}
-.note{background:#fff8e0;border-left:4px solid #e0b000;padding:0.5em 1em}
-code{background:#f3f3f3;padding:0 3px}"""
+# tolerances of the verdicts
+TOL = {"table2": (5.0, 10.0), "improvement_pp": (5.0, 15.0), "range_pct": (10.0, 20.0),
+       "ratio": (0.05, 0.10)}
+
+# the paper's study settings (the banner lists a config's departures from them)
+PAPER_SETTINGS = {"doe.n_samples": 500, "nsga2.pop_size": 80, "nsga2.generations": 200,
+                  "model.runway": "dry", "model.v_0": 77.0, "model.sink_speed": 0.5,
+                  "optimisation.cases": ["feedback", "feedforward", "structure_feedback"],
+                  "reference_data": None}
+
+
+def fmt(v, digits: int = 4) -> str:
+    """A readable number: thousands separated, ``digits`` significant, no exponent for
+    the magnitudes of this study (exponent below 1e-4 only)."""
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "–"
+    if isinstance(v, (bool, np.bool_)):
+        return "yes" if v else "no"
+    if not isinstance(v, (int, float, np.integer, np.floating)):
+        return html.escape(str(v))
+    if isinstance(v, (int, np.integer)):
+        return f"{int(v):,}".replace(",", "\u202f")
+    v = float(v)
+    a = abs(v)
+    if a == 0:
+        return "0"
+    if a >= 1000:
+        return f"{v:,.0f}".replace(",", "\u202f")
+    if a < 1e-4:  # 5.3e-05 as 5.3×10⁻⁵
+        m, e = f"{v:.1e}".split("e")
+        sup = str.maketrans("-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u2074\u2075\u2076\u2077\u2078\u2079")
+        return f"{m}\u00d710{str(int(e)).translate(sup)}"
+    dec = max(0, digits - 1 - int(math.floor(math.log10(a))))
+    return f"{v:.{dec}f}"
 
 
 def _img(path) -> str:
-    data = base64.b64encode(Path(path).read_bytes()).decode()
-    return f'<img src="data:image/png;base64,{data}" alt="{html.escape(Path(path).name)}">'
-
-
-def _table(df: pd.DataFrame, digits=4, index=False) -> str:
-    return df.to_html(index=index, float_format=lambda v: f"{v:.{digits}g}", border=0,
-                      na_rep="")
+    """An embedded PNG, shown at half its pixel width (the figures are 200 dpi)."""
+    path = Path(path)
+    raw = path.read_bytes()
+    width = int.from_bytes(raw[16:20], "big") if raw[:8] == b"\x89PNG\r\n\x1a\n" else 0
+    data = base64.b64encode(raw).decode()
+    size = f' width="{width // 2}"' if width else ""
+    return (f'<img src="data:image/png;base64,{data}" alt="{html.escape(path.stem)}" '
+            f'class="fig"{size}>')
 
 
 def _git_revision(root) -> str:
@@ -51,8 +84,9 @@ def _git_revision(root) -> str:
         out = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True,
                              text=True, timeout=10)
         rev = out.stdout.strip() or "unknown"
-        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
-                               capture_output=True, text=True, timeout=10).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain",
+                                "--untracked-files=no"], capture_output=True, text=True,
+                               timeout=10).stdout.strip()
         return rev + (" (with uncommitted changes)" if dirty else "")
     except (OSError, subprocess.SubprocessError):
         return "unknown"
@@ -67,147 +101,329 @@ def provenance(config: dict, benchmarks, root=".") -> dict:
         except metadata.PackageNotFoundError:
             versions[p] = "not installed"
     times = []
-    for f in sorted(benchmarks):
+    for f in benchmarks:
         b = pd.read_csv(f, sep="\t")
         times.append({"stage": Path(f).stem, "wall_s": float(b["s"].iloc[-1]),
-                      "cpu_s": float(b["cpu_time"].iloc[-1]), "max_rss_MB": float(b["max_rss"].iloc[-1])})
+                      "cpu_s": float(b["cpu_time"].iloc[-1]),
+                      "max_rss_MB": float(b["max_rss"].iloc[-1])})
     text = json.dumps(config, sort_keys=True)
     return {"config_sha256": hashlib.sha256(text.encode()).hexdigest(), "versions": versions,
             "git": _git_revision(root), "python": platform.python_version(),
             "machine": f"{platform.machine()}, {platform.system()}",
-            "stage_times": pd.DataFrame(times), "config": config}
+            "stage_times": pd.DataFrame(times), "config_text": json.dumps(config, indent=1)}
 
 
-def differences(inp: dict) -> list[str]:
-    """Plain statements of where our results differ from the paper, with numbers."""
+def _get(config: dict, dotted: str):
+    node = config
+    for k in dotted.split("."):
+        if not isinstance(node, dict) or k not in node:
+            return None
+        node = node[k]
+    return node
+
+
+def config_differences(config: dict) -> list[str]:
+    """How the config departs from the paper's study (sizes, operating point, cases)."""
     out = []
-    t2 = pd.read_csv(inp["table2"])
-    worst = t2.loc[t2["error_vs_paper_model_pct"].abs().idxmax()]
-    out.append(f"Table 2: every quantity is within {abs(worst['error_vs_paper_model_pct']):.1f} % of "
-               f"the paper's model (largest: {worst['quantity']}). The calibration cannot match "
-               "x_f and the 0.83 slip overshoot together: the overshoot needs a slow pressure "
-               "path (valve lag), which also makes steady braking oscillate and lengthens x_f.")
-    summ = json.loads(Path(inp["ident_summary"]).read_text())
-    sm = summ["study_model"]
-    out.append(f"Identification: the study's model meets {sm['n_met']} of {sm['n_targets']} "
-               f"published targets (worst {sm['worst']}); Table 7 trend ratio {sm['ratio']:.3f} "
-               f"(paper 0.736), Spearman {sm['spearman']:.2f}. Of the paper's statements on "
-               f"amplitudes and feasibility it meets {sm['n_secondary_met']} of "
-               f"{sm['n_secondary']} (worst {sm['secondary_worst']}).")
-    best = summ["ranking"][0]
-    if best["at_bound"]:
-        out.append(f"Identification: {best['at_bound']} of the best form ({best['form']}) "
-                   "sits on its bound.")
-    base = json.loads(Path(inp["baseline"]).read_text())["criteria"]
-    out.append(f"STFT references of our baseline: A_lambda_max0 = {base['A_lambda_max']:.4f} rad "
-               f"(paper {REFERENCES['A_lambda_max0']}), A_Mb_max0 = {base['A_Mb_max']:.0f} N m "
-               f"(paper {REFERENCES['A_Mb_max0']:.0f}). Our largest amplitudes come from the "
-               "low-speed skid cycles at the end of the run, where the sampled anti-skid loop "
-               "is unstable, not from the brake onset as in the paper.")
-    s = json.loads(Path(inp["sensitivity_summary"]).read_text())
-    out.append(f"Table 3: our five most influential parameters are {', '.join(s['our_top5'])}; "
-               f"{'the same as' if s['same_top5'] else 'not the same as'} the paper's five "
-               f"({len(s['top5_overlap'])} in common); Spearman rank correlation of the average "
-               f"column {s['spearman_average']:.2f}. In our model lambda_max is dominated by "
-               "k_lambda (the static strut deflection under the braking force).")
-    for case in OPTIMA:
-        o = json.loads(Path(inp["optima"][case]).read_text())
-        out.append(f"{case}: lambda_max reduced by {o['lambda_improvement_pct']:.1f} % (paper "
-                   f"{OPTIMA[case]['improvement']} %), x_f {o['criteria']['x_f']:.1f} m "
-                   f"(paper {OPTIMA[case]['x_f']} m), feasible {o['feasible']}.")
-    front = pd.read_parquet(inp["front"])
-    if len(front):
-        out.append(f"Pareto front: {len(front)} solutions (paper 9), x_f {front['x_f'].min():.1f}-"
-                   f"{front['x_f'].max():.1f} m, lambda_max {front['lambda_max'].min():.4f}-"
-                   f"{front['lambda_max'].max():.4f} rad (paper 456.1-506.3 m, 0.0539-0.0732 rad); "
-                   "our run adds the constraint x_f <= 1.25 x_f0 (see config nsga2.x_f_limit).")
+    for key, paper in PAPER_SETTINGS.items():
+        v = _get(config, key)
+        if key == "optimisation.cases":
+            v = sorted(v or [])
+        if v != paper and not (isinstance(v, float) and isinstance(paper, float)
+                               and abs(v - paper) < 1e-12):
+            out.append(f"{key} = {v!r} (the paper's study: {paper!r})")
     return out
 
 
-def build_report(inp: dict, out_path, config: dict, root=".") -> None:
+def spread_pick(front: pd.DataFrame, n: int = 9) -> pd.DataFrame:
+    """``n`` front members spanning the front: the nearest to evenly spaced ``x_f``."""
+    if len(front) <= n:
+        return front.sort_values("x_f")
+    f = front.sort_values("x_f").reset_index(drop=True)
+    targets = np.linspace(f["x_f"].iloc[0], f["x_f"].iloc[-1], n)
+    idx = []
+    for t in targets:
+        order = (f["x_f"] - t).abs().sort_values().index
+        idx.append(next(i for i in order if i not in idx))
+    return f.loc[sorted(idx)]
+
+
+def _verdict(err, tol) -> str:
+    if err is None or not np.isfinite(err):
+        return "not"
+    return "reproduced" if abs(err) <= tol[0] else ("partly" if abs(err) <= tol[1] else "not")
+
+
+def verdicts(d: dict, reference: Reference = PAPER) -> list[dict]:
+    """One row per published result: ``item paper ours difference verdict note``.
+
+    Tolerances (:data:`TOL`): Table 2 within 5 % (partly: 10 %); improvements within 5
+    percentage points (partly: 15); ranges' ends within 10 % (partly: 20 %); the
+    Table 7 trend ratio within 0.05 (partly: 0.10); Table 3's top five: all five shared
+    (partly: three or four); the robustness claims as stated (yes/no).
+    """
+    rows = []
+    t2 = d["table2"]
+    for _, r in t2.iterrows():
+        e = float(r["error_vs_paper_model_pct"])
+        rows.append({"group": "Table 2 (validation)", "item": r["quantity"],
+                     "paper": r["paper_model"], "ours": r["this_model"],
+                     "difference": f"{e:+.1f} %", "verdict": _verdict(e, TOL["table2"]),
+                     "note": "baseline model against the paper's model"})
+    s = d["sensitivity"]
+    if s.get("paper_top5"):
+        n = len(s["top5_overlap"])
+        rows.append({"group": "Table 3 (sensitivity)", "item": "five most influential parameters",
+                     "paper": ", ".join(s["paper_top5"]), "ours": ", ".join(s["our_top5"]),
+                     "difference": f"{n} of 5 shared; rank correlation "
+                                   f"{s['spearman_average']:.2f}",
+                     "verdict": "reproduced" if n == 5 else ("partly" if n >= 3 else "not"),
+                     "note": "average contribution column"})
+    for case, o in d["optima"].items():
+        p = reference.optima.get(case)
+        if not p:
+            continue
+        diff = o.improvement - p["improvement"]
+        rows.append({"group": f"Table {p.get('table', '')} (optimisation)",
+                     "item": f"{case}: lambda_max reduction [%]", "paper": p["improvement"],
+                     "ours": o.improvement, "difference": f"{diff:+.1f} pp",
+                     "verdict": _verdict(diff, TOL["improvement_pp"]),
+                     "note": f"our optimum K_I = {o.variables.get('K_I', float('nan')):.0f}"
+                             f", x_f {o.criteria['x_f']:.1f} m (paper {p['x_f']} m)"})
+    eff = {c["conclusion"]: c for c in d["ensemble"]}
+    for key, c in eff.items():
+        if "design: lambda_max reduction" in key:
+            diff = float(str(c["values"]).split("; ")[0]) - c["paper"]
+            rows.append({"group": "Tables 4-6 (the paper's designs on our model)", "item": key,
+                         "paper": c["paper"], "ours": f"{c['min']:.1f}-{c['max']:.1f}",
+                         "difference": f"{diff:+.1f} pp (best calibration)",
+                         "verdict": _verdict(diff, TOL["improvement_pp"]),
+                         "note": f"range over {c['n_members']} admissible calibrations"})
+    front = d["front"]
+    if reference.table7 and len(front):
+        t7 = np.array(reference.table7, dtype=float)
+        for q, col, unit in (("lambda_max", 4, "rad"), ("x_f", 5, "m")):
+            lo, hi = float(front[q].min()), float(front[q].max())
+            plo, phi = float(t7[:, col].min()), float(t7[:, col].max())
+            err = 100 * max(abs(lo / plo - 1), abs(hi / phi - 1))
+            rows.append({"group": "Table 7 (Pareto set)", "item": f"range of {q} [{unit}]",
+                         "paper": f"{fmt(plo)}-{fmt(phi)}", "ours": f"{fmt(lo)}-{fmt(hi)}",
+                         "difference": f"ends within {err:.0f} %",
+                         "verdict": _verdict(err, TOL["range_pct"]),
+                         "note": f"{len(front)} members (paper {len(t7)})"})
+        sm = d["identification"]["study_model"]
+        if np.isfinite(sm.get("ratio", np.nan)):
+            pr = t7[np.argmin(t7[:, 3]), 4] / t7[np.argmax(t7[:, 3]), 4]
+            diff = sm["ratio"] - pr
+            rows.append({"group": "Table 7 (Pareto set)",
+                         "item": "trend: lambda_max(b = 17) / lambda_max(b = 675)",
+                         "paper": pr, "ours": sm["ratio"], "difference": f"{diff:+.3f}",
+                         "verdict": _verdict(diff, TOL["ratio"]),
+                         "note": f"the paper's nine designs on our model; rank correlation "
+                                 f"{sm['spearman']:.2f}"})
+    for claim in d["robustness_claims"]:
+        rows.append({"group": "Section 5.1.5 (robustness)", "item": claim["claim"],
+                     "paper": "yes", "ours": "yes" if claim["holds"] else "no",
+                     "difference": claim["evidence"],
+                     "verdict": "reproduced" if claim["holds"] else "not", "note": ""})
+    return rows
+
+
+def robustness_claims(grid: pd.DataFrame, design: str) -> list[dict]:
+    """The claims of Section 5.1.5, checked on the robustness grid for ``design``."""
+    g = grid[grid["design"] == design]
+    out = []
+    base_sink = g["sink_speed"].min()
+    by_rw = g[g["sink_speed"] == base_sink].set_index("runway")
+    order = [r for r in ("dry", "wet", "icy") if r in by_rw.index]
+    if len(order) >= 2:
+        xf = [float(by_rw.loc[r, "x_f"]) for r in order]
+        lam = [float(by_rw.loc[r, "lambda_max"]) for r in order]
+        out.append({"claim": "lower friction, longer taxiing distance (Fig. 9a)",
+                    "holds": all(a < b for a, b in zip(xf, xf[1:])),
+                    "evidence": ", ".join(f"{r} {v:.0f} m" for r, v in zip(order, xf))})
+        out.append({"claim": "lower friction, gentler gear walk (Fig. 9c)",
+                    "holds": all(a > b for a, b in zip(lam, lam[1:])),
+                    "evidence": ", ".join(f"{r} {v:.4f} rad" for r, v in zip(order, lam))})
+    dry = g[g["runway"] == (order[0] if order else "dry")].sort_values("sink_speed")
+    if len(dry) >= 2:
+        lam = dry["lambda_max"].to_numpy()
+        ts = dry["t_stop"].to_numpy()
+        speeds = ", ".join(f"{v:g}" for v in dry["sink_speed"])
+        out.append({"claim": "larger sink speed, peak gear walk a little larger (Fig. 10a)",
+                    "holds": bool(np.all(np.diff(lam) > 0) and lam[-1] / lam[0] < 1.2),
+                    "evidence": f"at {speeds} m/s: "
+                                + ", ".join(f"{v:.4f}" for v in lam) + " rad"})
+        out.append({"claim": "larger sink speed, braking time slightly shorter (Fig. 10)",
+                    "holds": bool(np.all(np.diff(ts) <= 0)),
+                    "evidence": f"at {speeds} m/s: " + ", ".join(f"{v:.2f}" for v in ts) + " s"})
+    out.append({"claim": "stable on every runway and sink speed (all runs stop normally)",
+                "holds": bool((grid["status"] == "ok").all()),
+                "evidence": f"{int((grid['status'] == 'ok').sum())} of {len(grid)} runs ok"})
+    return out
+
+
+def _load(inp: dict) -> dict:
+    """Read every result the report shows."""
+    from .io import read_parquet
+    from .optimisation import read_optimum
+    from .validation import read_baseline
+
+    d = {"table2": pd.read_csv(inp["table2"]),
+         "baseline": read_baseline(inp["baseline"]).criteria,
+         "identification": json.loads(Path(inp["ident_summary"]).read_text()),
+         "ranking": pd.read_csv(inp["ident_ranking"]),
+         "study_residuals": pd.read_csv(inp["ident_study"]),
+         "ensemble": pd.read_csv(inp["ensemble"]).to_dict("records"),
+         "sensitivity": json.loads(Path(inp["sensitivity_summary"]).read_text()),
+         "contributions_long": pd.read_csv(inp["sensitivity_long"]),
+         "fits": pd.read_csv(inp["sensitivity_fits"]),
+         "gsa_agreement": pd.read_csv(inp["gsa_agreement"]),
+         "gsa_summary": json.loads(Path(inp["gsa_summary"]).read_text()),
+         "design": json.loads(Path(inp["design"]).read_text()),
+         "optima": {c: read_optimum(p) for c, p in inp["optima"].items()},
+         "tables4_6": pd.read_csv(inp["tables4_6"]),
+         "front": read_parquet(inp["front"]),
+         "table7": pd.read_csv(inp["table7"]),
+         "grid": read_parquet(inp["grid"]),
+         "heatmap": pd.read_csv(inp["heatmap_csv"], header=[0, 1], index_col=0)}
+    d["robustness_design"] = read_parquet(inp["robustness_series"]).attrs.get("design",
+                                                                            "feedforward")
+    d["robustness_claims"] = robustness_claims(d["grid"], d["robustness_design"])
+    return d
+
+
+def differences(d: dict, reference: Reference = PAPER) -> list[str]:
+    """Plain statements of where our results differ from the reference, with numbers."""
+    out = []
+    sm = d["identification"]["study_model"]
+    best = d["ranking"].iloc[0]
+    out.append(f"Identification: the study's model (form {best['form']}) meets {sm['n_met']} "
+               f"of {sm['n_targets']} published targets (worst {sm['worst']}); the Table 7 "
+               f"trend ratio is {fmt(sm['ratio'])} and the rank correlation of the nine "
+               f"lambda_max {sm['spearman']:.2f}. Its fitted values: {best['values']}"
+               + (f" ({best['at_bound']} on a bound)." if isinstance(best["at_bound"], str)
+                  and best["at_bound"] else "."))
+    out.append(f"The paper's statements on amplitudes and feasibility (Sections 3.3, 5.1.4; "
+               f"not fitted) are met {sm.get('n_secondary_met')} of {sm.get('n_secondary')} "
+               f"times (worst: {sm.get('secondary_worst')}): the identified loop hunts at "
+               "8-10 Hz through the play hysteresis of Eq. 12 with the slip target beyond the "
+               "friction peak, where the paper's optima were smooth; without the hysteresis "
+               "(the diagnostic form no_hysteresis) most of them hold.")
+    base = d["baseline"]
+    if reference.references:
+        r = reference.references
+        out.append(f"STFT references of our baseline: A_lambda_max0 = {base['A_lambda_max']:.4f} "
+                   f"rad ({reference.name}: {r.get('A_lambda_max0')}), A_Mb_max0 = "
+                   f"{base['A_Mb_max']:.0f} N m ({reference.name}: {r.get('A_Mb_max0')}).")
+    s = d["sensitivity"]
+    out.append(f"Table 3: our five most influential parameters are {', '.join(s['our_top5'])} "
+               f"({len(s['top5_overlap'])} shared with the paper's; rank correlation of the "
+               f"average column {s['spearman_average']:.2f}). lambda_max is governed by "
+               "k_lambda here (the strut's deflection under the braking force).")
+    for case, o in d["optima"].items():
+        p = reference.optima.get(case)
+        if p:
+            out.append(f"{case}: lambda_max reduced by {o.improvement:.1f} % ({reference.name} "
+                       f"{p['improvement']} %), x_f {o.criteria['x_f']:.1f} m ({p['x_f']} m), "
+                       f"K_I {o.variables.get('K_I', float('nan')):.0f} "
+                       f"({p['variables'].get('K_I')}): our optima switch the integral action "
+                       "off, which removes the onset overshoot that the wound-up integrator "
+                       "causes in the identified model.")
+    front = d["front"]
+    if len(front):
+        out.append(f"Pareto front: {len(front)} solutions (paper {len(reference.table7)}), x_f "
+                   f"{front['x_f'].min():.1f}-{front['x_f'].max():.1f} m, lambda_max "
+                   f"{front['lambda_max'].min():.4f}-{front['lambda_max'].max():.4f} rad.")
+    for c in d["robustness_claims"]:
+        if not c["holds"]:
+            out.append(f"Robustness: '{c['claim']}' does not hold here ({c['evidence']}).")
+    return out
+
+
+def _contributions_table(long: pd.DataFrame, reference: Reference) -> pd.DataFrame:
+    """Table 3 with the bootstrap intervals, one column per response: ``ours [low-high]``."""
+    paper = reference.table3_frame()
+    cols = list(dict.fromkeys(long["response"]))
+    out = {}
+    for c in cols:
+        g = long[long["response"] == c].set_index("parameter")
+        vals = []
+        for p, r in g.iterrows():
+            cell = f"{r['contribution']:.1f} [{r['ci_low']:.1f}-{r['ci_high']:.1f}]"
+            if len(paper) and p in paper.index and c in paper.columns:
+                cell += f" · {paper.loc[p, c]:.1f}"
+            vals.append(cell)
+        out[c] = pd.Series(vals, index=g.index)
+    return pd.DataFrame(out)
+
+
+def _pareto_data(front: pd.DataFrame, reference: Reference, baseline: dict) -> dict:
+    keys = [k for k in ("K_p", "K_I", "K_D", "b") if k in front.columns]
+    crit = ["x_f", "lambda_max", "A_lambda", "A_lambda_hf", "A_Mb_hf"]
+    ours = [{**{k: round(float(r[k]), 4) for k in keys},
+             **{c: float(r[c]) for c in crit if c in front.columns}}
+            for _, r in front.sort_values("x_f").iterrows()]
+    theirs = [{"K_p": r[0], "K_I": r[1], "K_D": r[2], "b": r[3], "lambda_max": r[4],
+               "x_f": r[5]} for r in reference.table7]
+    return {"ours": ours, "paper": theirs, "paper_name": reference.name,
+            "baseline": {"x_f": baseline["x_f"], "lambda_max": baseline["lambda_max"]}}
+
+
+def build_report(inp: dict, out_path, config: dict, root=".",
+                 reference: Reference = PAPER) -> None:
     """Write the self-contained HTML report.
 
     Parameters
     ----------
     inp : dict
-        Paths of the results: ``table2 baseline ident_ranking ident_summary ident_study
-        ident_trend ensemble
-        fig4 fig6 sensitivity_table sensitivity_fits sensitivity_summary sensitivity_figure
-        design optima (dict) tables4_6 fig8 front table7 hypervolume fig12 hv_figure grid
-        heatmap heatmap_csv fig9 fig10 benchmarks (list)``.
+        Paths of the results (the ``report`` rule's named inputs; ``optima`` a
+        ``{case: path}`` dict, ``benchmarks`` a list).
     out_path : path-like
         HTML file to write.
     config : dict
-        The study configuration (shown and hashed).
+        The study configuration (shown, hashed, compared with the paper's settings).
     root : path-like
         Project root, for the git revision.
+    reference : Reference
+        What the results are compared with.
     """
-    prov = provenance(config, inp["benchmarks"], root)
-    h = [f"<!doctype html><html><head><meta charset='utf-8'><title>gearwalk reproduction report"
-         f"</title><style>{CSS}</style></head><body>",
-         "<h1>gearwalk: reproduction of the gear-walk suppression study</h1>",
-         "<p>Every number and figure below is read from the Parquet/CSV/JSON results of the "
-         "Snakemake workflow. Paper numbers are beside ours with the difference.</p>"]
-    h.append("<h2>Where and why we differ</h2><div class='note'><ul>")
-    h += [f"<li>{html.escape(d)}</li>" for d in differences(inp)]
-    h.append("</ul></div>")
+    import jinja2
 
-    h.append("<h2>Table 2: validation of the baseline</h2>")
-    h.append(_table(pd.read_csv(inp["table2"])))
-    h.append("<h3>Fig. 4: baseline response</h3>" + _img(inp["fig4"]))
-    h.append("<h3>Fig. 6: STFT of gear walk and brake torque</h3>" + _img(inp["fig6"]))
-
-    h.append("<h2>Identification of the unpublished parts (calibration)</h2>")
-    h.append("<p>Each model form (options and free unpublished values) is fitted to the 28 "
-             "published targets (Table 2 and the twelve designs of Tables 4-7); ranking:</p>")
-    h.append(_table(pd.read_csv(inp["ident_ranking"]).drop(columns=["description"])))
-    h.append("<h3>The study model's residuals</h3>" + _table(pd.read_csv(inp["ident_study"])))
-    h.append("<h3>Fig. Table 7 trend</h3>" + _img(inp["ident_trend"]))
-    h.append("<h3>Ensemble of admissible calibrations</h3>" + _table(pd.read_csv(inp["ensemble"])))
-
-    design = json.loads(Path(inp["design"]).read_text())
-    h.append("<h2>Table 3: sensitivity contributions [%]</h2>")
-    h.append("<p>Optimal Latin hypercube of " + str(design["n_samples"]) + " samples: "
-             + html.escape(json.dumps({"design": design["design"], "plain random LHS":
-                                       design["random_lhs"]}, default=float)) + "</p>")
-    t3 = pd.read_csv(inp["sensitivity_table"])
-    h.append(_table(t3, 4))
-    h.append("<h3>Response-surface fits</h3>" + _table(pd.read_csv(inp["sensitivity_fits"])))
-    h.append("<h3>Sensitivity bars (Pareto of effects)</h3>" + _img(inp["sensitivity_figure"]))
-
-    t46 = pd.read_csv(inp["tables4_6"])
-    for case, meta in OPTIMA.items():
-        o = json.loads(Path(inp["optima"][case]).read_text())
-        h.append(f"<h2>Table {meta['table']}: {case} optimisation</h2>")
-        h.append(f"<p>References ({html.escape(o['references']['source'])}): "
-                 f"{html.escape(json.dumps({k: v for k, v in o['references'].items() if k != 'source'}))}"
-                 f"; feasible: {o['feasible']}; {o['evaluations']} evaluations.</p>")
-        h.append(_table(t46[t46["case"] == case].drop(columns="case")))
-    h.append("<h3>Fig. 8: the three optima against the baseline</h3>" + _img(inp["fig8"]))
-
-    h.append("<h2>Table 7: Pareto set (NSGA-II)</h2>")
-    h.append(_table(pd.read_csv(inp["table7"])))
-    h.append("<h3>Fig. 12: Pareto front</h3>" + _img(inp["fig12"]))
-    h.append("<h3>Hypervolume per generation</h3>" + _img(inp["hv_figure"]))
-
-    h.append("<h2>Robustness (Section 5.1.5)</h2>")
-    h.append(_img(inp["heatmap"]))
-    h.append(pd.read_csv(inp["heatmap_csv"], header=[0, 1], index_col=0).to_html(
-        float_format=lambda v: f"{v:.4g}", border=0))
-    h.append("<h3>Fig. 9: runway surfaces</h3>" + _img(inp["fig9"]))
-    h.append("<h3>Fig. 10: sink speeds</h3>" + _img(inp["fig10"]))
-
-    h.append("<h2>Provenance</h2>")
-    h.append(f"<p>git revision <code>{html.escape(prov['git'])}</code>; config sha256 "
-             f"<code>{prov['config_sha256']}</code>; Python {prov['python']} on "
-             f"{html.escape(prov['machine'])}.</p>")
-    h.append(_table(pd.DataFrame([prov["versions"]])))
-    st = prov["stage_times"]
-    if len(st):
-        h.append(f"<h3>Stage run times (Snakemake benchmarks; sum {st['wall_s'].sum():.1f} s of "
-                 f"job wall time)</h3>" + _table(st, 4))
-    h.append("<h3>Configuration</h3><pre>" + html.escape(json.dumps(config, indent=1)) + "</pre>")
-    h.append("<p>Sections: " + ", ".join(SECTIONS) + ".</p></body></html>")
     from .io import write_text
 
-    write_text("\n".join(h), out_path)
+    d = _load(inp)
+    env = jinja2.Environment(loader=jinja2.PackageLoader("gearwalk", "templates"),
+                             autoescape=jinja2.select_autoescape(["html", "j2"]))
+    env.filters["fmt"] = fmt
+
+    def table(df, index=False, digits=4):
+        df = df.reset_index() if index else df
+        head = "".join(f"<th>{html.escape(str(c))}</th>" for c in df.columns)
+        body = "".join("<tr>" + "".join(f"<td>{fmt(v, digits)}</td>" for v in row) + "</tr>"
+                       for row in df.itertuples(index=False))
+        return jinja2.utils.markupsafe.Markup(
+            f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
+
+    env.globals["table"] = table
+    figs = {k: jinja2.utils.markupsafe.Markup(_img(v)) for k, v in inp.items()
+            if isinstance(v, str) and v.endswith(".png")}
+    prov = provenance(config, inp["benchmarks"], root)
+    ranking = d["ranking"].drop(columns=["description", "values"])
+    sec = pd.DataFrame(d["identification"]["study_model"]["secondary"])
+    page = env.get_template("report.html.j2").render(
+        reference=reference, banner=config_differences(config), verdicts=verdicts(d, reference),
+        tol=TOL, d=d, figs=figs, differences=differences(d, reference), prov=prov,
+        ranking=ranking, descriptions=d["ranking"][["form", "description", "values"]],
+        study_residuals=d["study_residuals"].drop(columns=["form", "table"]),
+        secondary=sec.drop(columns=["two_sided"]) if len(sec) else sec,
+        ensemble=pd.DataFrame(d["ensemble"]),
+        contributions=_contributions_table(d["contributions_long"], reference),
+        fits=d["fits"][["response", "model", "r2", "r2_linear", "r2_quadratic", "n_used"]],
+        gsa=d["gsa_agreement"].drop(columns=["top5_gsa"]),
+        tables4_6=d["tables4_6"],
+        table7_paper=d["table7"][d["table7"]["source"] != "this model"],
+        table7_ours=spread_pick(d["front"])[["K_p", "K_I", "K_D", "b", "lambda_max", "x_f"]],
+        pareto=json.dumps(_pareto_data(d["front"], reference, d["baseline"])),
+        heatmap=d["heatmap"], stage_times=prov["stage_times"])
+    write_text(page, out_path)

@@ -46,15 +46,14 @@ def _ipow(r, q):
 
 
 @njit(cache=True)
-def _anneal(X, q, iterations, t0, cooling, seed):
-    """Simulated annealing of phi_p (p = 2q) by in-column swaps, in place.
-
-    Keeps the squared-distance matrix ``D2`` and the terms ``T = D2^-q``; a
-    swap of rows i, j in column k changes only rows i and j. Returns phi_p.
-    """
+def _seed(seed):
     np.random.seed(seed)
+
+
+@njit(cache=True)
+def _anneal_setup(X, q):
+    """Squared-distance matrix ``D2``, terms ``T = D2^-q`` and their sum ``S``."""
     n, d = X.shape
-    p = 2.0 * q
     D2 = np.zeros((n, n))
     T = np.zeros((n, n))
     S = 0.0
@@ -70,14 +69,23 @@ def _anneal(X, q, iterations, t0, cooling, seed):
             T[i, j] = t
             T[j, i] = t
             S += t
+    return D2, T, S
+
+
+@njit(cache=True)
+def _anneal(X, D2, T, S, q, iterations, temp, cooling, best, best_phi):
+    """``iterations`` moves of simulated annealing of phi_p (p = 2q) by in-column swaps.
+
+    ``X``, ``D2``, ``T`` and ``best`` are updated in place; a swap of rows i, j in
+    column k changes only rows i and j. Returns ``(S, temp, best_phi)`` to carry on.
+    """
+    n, d = X.shape
+    p = 2.0 * q
     phi = S ** (1.0 / p)
-    temp = t0 * phi
     d2i = np.empty(n)
     d2j = np.empty(n)
     ti = np.empty(n)
     tj = np.empty(n)
-    best = X.copy()
-    best_phi = phi
     for it in range(iterations):
         k = np.random.randint(d)
         i = np.random.randint(n)
@@ -120,6 +128,32 @@ def _anneal(X, q, iterations, t0, cooling, seed):
                 best_phi = phi
                 best[:, :] = X
         temp *= cooling
+    return S, temp, best_phi
+
+
+def anneal(X: np.ndarray, q: int, iterations: int, t0: float, cooling: float, seed: int,
+           slices: int = 20) -> float:
+    """Simulated annealing of phi_p by in-column swaps, in place; returns the best phi_p.
+
+    The moves run in ``slices`` compiled calls (one random stream, seeded once, so
+    the design is the same as in one call) with progress reported between them.
+    """
+    from .progress import Progress
+
+    _seed(seed)
+    D2, T, S = _anneal_setup(X, q)
+    phi = S ** (1.0 / (2.0 * q))
+    temp = t0 * phi
+    best = X.copy()
+    best_phi = phi
+    bar = Progress(iterations, "LHS annealing")
+    done = 0
+    for k in range(slices):
+        n = iterations * (k + 1) // slices - done
+        S, temp, best_phi = _anneal(X, D2, T, S, q, n, temp, cooling, best, best_phi)
+        done += n
+        bar.update(done)
+    bar.close()
     X[:, :] = best
     return best_phi
 
@@ -198,7 +232,7 @@ def optimal_lhs(ranges: dict, n: int, seed: int, iterations: int = 1000000, p: i
         cooling = (1.0e-4) ** (1.0 / max(iterations, 1))
     if p < 2 or p % 2:
         raise ValueError(f"doe setting 'p': value {p} must be an even integer >= 2")
-    _anneal(X, int(p) // 2, int(iterations), t0, cooling, int(seed) % (2**31))
+    anneal(X, int(p) // 2, int(iterations), t0, cooling, int(seed) % (2**31))
     metrics = design_metrics(X)
     metrics["iterations"] = int(iterations)
     metrics["min_distance_ratio"] = metrics["min_distance"] / reference["min_distance"]

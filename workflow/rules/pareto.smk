@@ -39,6 +39,7 @@ rule nsga2:
 
 rule fig12:
     input:
+        reference=REFERENCE,
         front=rules.nsga2.output.front,
         hypervolume=rules.nsga2.output.hypervolume,
         optima=expand(f"{RESULTS}/optimisation/{{case}}/optimum.json", case=CASES),

@@ -3,12 +3,14 @@
 from pathlib import Path
 
 from gearwalk.io import setup_logging
+from gearwalk.paper import reference_from_input
 from gearwalk.report import build_report
 
 sm = snakemake  # noqa: F821
 log = setup_logging(sm.log[0])
-inp = {k: v for k, v in sm.input.items()}
+inp = {k: v for k, v in sm.input.items() if k not in ("optima", "benchmarks", "reference")}
 inp["optima"] = dict(zip(sm.params.cases, sm.input.optima))
 inp["benchmarks"] = list(sm.input.benchmarks)
-build_report(inp, sm.output.html, sm.params.config, root=Path(sm.scriptdir).parents[1])
+build_report(inp, sm.output.html, sm.params.config, root=Path(sm.scriptdir).parents[1],
+             reference=reference_from_input(sm.input.reference))
 log.info("report written to %s", sm.output.html)
