@@ -130,12 +130,14 @@ def test_doe_outputs(study):
 
 def test_sampling_range_change_reruns_doe_and_sensitivity_only(study):
     jobs = jobs_after(study, {"doe": {"ranges": {"K_p": [10.0, 1500.0]}}})
-    assert jobs == {"doe_sample": 1, "doe_chunk": 2, "doe": 1, "sensitivity": 1, "report": 1}
+    # the GSA's Saltelli design spans the same ranges, and it compares with the regression
+    assert jobs == {"doe_sample": 1, "doe_chunk": 2, "doe": 1, "sensitivity": 1, "report": 1,
+                    "gsa_sample": 1, "gsa_chunk": 2, "gsa_gather": 1, "gsa": 1}
 
 
 def test_sensitivity_setting_change_reruns_only_sensitivity(study):
     jobs = jobs_after(study, {"sensitivity": {"bootstrap": 60}})
-    assert jobs == {"sensitivity": 1, "report": 1}
+    assert jobs == {"sensitivity": 1, "gsa": 1, "report": 1}
 
 
 def test_targets_run_nothing_unrelated(study):
@@ -155,7 +157,7 @@ def test_optimisation_outputs(study):
         h = pd.read_parquet(res / "optimisation" / case / "history.parquet")
         assert {"stage", "feasible", "lambda_max", "g_x_f"} <= set(h.columns)
         t = pd.read_csv(res / "optimisation" / case / "table.csv")
-        assert list(t["source"].str[:5]) == ["paper", "this "]
+        assert list(t["source"].str[:9]) == ["the paper", "this mode"]
     front = pd.read_parquet(res / "pareto" / "front.parquet")
     assert {"K_p", "K_I", "K_D", "b", "x_f", "lambda_max", "A_Mb_hf"} <= set(front.columns)
     t7 = pd.read_csv(res / "pareto" / "table7.csv")
@@ -313,3 +315,34 @@ def test_corrupt_doe_chunk_is_named_deleted_and_regenerated(study):
     cols = [c for c in before.columns if c != "run_time"]
     assert after[cols].equals(before[cols])
     assert planned(study) == {}
+
+
+def test_study_your_own_aircraft_end_to_end(tmp_path):
+    # the README's "Study your own aircraft" walk-through: a made-up parameter file, the
+    # user's own reference data, a custom case (minimise A_lambda over K_p, K_D with
+    # x_f <= 1.05 x_f0), at the small test sizes, in a results folder of its own
+    wd = tmp_path / "own"
+    shutil.copytree(ROOT / "config", wd / "config")
+    ex = wd / "config" / "examples"
+    cmd = [*SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "-d", str(wd), "--cores", "2",
+           "--configfile", str(wd / "config" / "test.yaml"), str(ex / "my_aircraft.yaml"),
+           str(ex / "my_study.yaml")]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    res = wd / "results_my_aircraft"
+    assert not (wd / "results").exists()
+    opt = json.loads((res / "optimisation" / "quiet_gear" / "optimum.json").read_text())
+    assert opt["objective"] == "A_lambda" and set(opt["variables"]) == {"K_p", "K_D"}
+    if opt["feasible"]:
+        assert opt["criteria"]["x_f"] <= 1.05 * opt["references"]["x_f0"] + 1e-9
+    h = pd.read_parquet(res / "optimisation" / "quiet_gear" / "history.parquet")
+    assert list(c for c in h.columns if c.startswith("g_")) == ["g_x_f"]
+    assert not (res / "optimisation" / "feedback").exists()
+    base = json.loads((res / "validation" / "criteria.json").read_text())
+    assert base["parameters"]["M"] == 9500.0 and base["parameters"]["v_0"] == 72.0
+    t2 = pd.read_csv(res / "validation" / "table2.csv")
+    assert list(t2["paper_model"]) == [430.0, 0.85, 0.066, 25100.0]
+    ranking = pd.read_csv(res / "identification" / "ranking.csv")
+    assert list(ranking["form"]) == ["identified"] and ranking["n_targets"].iloc[0] == 4
+    text = (res / "report" / "report.html").read_text()
+    assert "drop test (made up)" in text and "quiet_gear" in text

@@ -56,15 +56,15 @@ def read_params_file(path) -> dict:
 
     path = Path(path)
     if not path.is_file():
-        raise CliError(f"--params {path}: no such file")
+        raise CliError(f"{path}: no such file")
     try:
         data = yaml.safe_load(path.read_text())
     except (yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise CliError(f"--params {path}: not a YAML file ({exc})") from None
+        raise CliError(f"{path}: not a YAML file ({exc})") from None
     if isinstance(data, dict) and isinstance(data.get("model"), dict):
         data = data["model"]
     if not isinstance(data, dict):
-        raise CliError(f"--params {path}: expected a mapping of parameter names to values")
+        raise CliError(f"{path}: expected a mapping of parameter names to values")
     return data
 
 
@@ -100,7 +100,8 @@ def _plot_suffixes():
 
 
 def _cmd_simulate(args) -> int:
-    overrides = read_params_file(args.params) if args.params else {}
+    overrides = read_params_file(args.config) if args.config else {}
+    overrides.update(read_params_file(args.params) if args.params else {})
     overrides.update(parse_set(args.set))
     resolve(overrides)  # validate before anything is computed or written
     out = check_output(args.out, "--out", {".parquet"}) if args.out else None
@@ -195,8 +196,12 @@ def main(argv=None) -> int:
     ap.add_argument("--version", action="version", version=f"gearwalk {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
     sp = sub.add_parser("simulate", help="simulate one landing and print its criteria")
+    sp.add_argument("--config", metavar="FILE",
+                    help="start from a study config's model: section (e.g. config/config.yaml, "
+                         "the identified model); default: the package defaults")
     sp.add_argument("--params", metavar="FILE",
-                    help="parameter values from a YAML file ({name: value}, or a config's model:)")
+                    help="parameter values from a YAML file ({name: value}, or a config's model:), "
+                         "over --config")
     sp.add_argument("--set", action="append", metavar="NAME=VALUE",
                     help="override a parameter (repeatable; after --params)")
     sp.add_argument("--out", help="save the time series to this Parquet file")

@@ -157,6 +157,17 @@ def check_identification(ident: dict, config: dict) -> None:
                               f"case; allowed: {', '.join(cases)}")
 
 
+def _without_nulls(config: dict) -> dict:
+    """The config with cases and forms set to null (removed by an overlay) left out."""
+    import copy
+
+    config = copy.deepcopy(config)
+    for sec, key in (("optimisation", "cases"), ("identification", "forms")):
+        if isinstance(config.get(sec), dict) and isinstance(config[sec].get(key), dict):
+            config[sec][key] = {k: v for k, v in config[sec][key].items() if v is not None}
+    return config
+
+
 def check_config(config: dict) -> None:
     """Check a whole study configuration; raise :class:`ConfigError` on the first fault.
 
@@ -167,6 +178,9 @@ def check_config(config: dict) -> None:
     value; NSGA-II's ``t_max`` beyond brake onset; runways and sink speeds valid; the
     figure design one of the designs; the identification's forms and ensemble.
     """
+    config = _without_nulls(config)
+    if config.get("optimisation") is not None and not config["optimisation"].get("cases"):
+        raise ConfigError("optimisation.cases: every case was removed; allowed: at least one")
     model = config.get("model", {})
     try:
         resolve(model)

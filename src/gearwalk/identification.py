@@ -162,7 +162,8 @@ def secondary_table(criteria: pd.DataFrame, designs=None, tolerance: float = 0.1
                 add("section 5.1.4", d["name"], q, val(q), v)
         for q in ("A_lambda", "A_lambda_hf", "A_Mb_hf") + (("x_f",) if d["table"] != 7 else ()):
             add("feasible", d["name"], q, val(q), float(refs[q]))
-    return pd.DataFrame(rows)
+    return pd.DataFrame(rows, columns=["kind", "design", "quantity", "limit", "ours",
+                                       "excess_pct", "z", "two_sided"])
 
 
 def _tolerance(design: dict, quantity: str, tol: dict) -> float:
@@ -268,7 +269,10 @@ def score(res: pd.DataFrame, tolerances=None, subset=None, secondary=None,
            "n_met": int(np.sum(absz <= 1.0)), "n_targets": int(len(z)), "ratio": ratio,
            "z_ratio": float(z_ratio), "spearman": rho, "spearman_x_f": rho_x,
            "worst": worst, "meets": bool(meets)}
-    if secondary is not None:
+    if secondary is not None and len(secondary) == 0:
+        out.update({"J_secondary": 0.0, "n_secondary_met": 0, "n_secondary": 0,
+                    "secondary_worst": "none (no published statements)"})
+    elif secondary is not None:
         zs = secondary["z"].to_numpy(dtype=float)
         zs = np.where(np.isfinite(zs), zs, 1.0e3)
         j = int(np.argmax(np.abs(zs)))
@@ -450,7 +454,7 @@ class _Evaluator:
         else:
             zr = score["z_ratio"]
             r = np.append(z, zr if np.isfinite(zr) else 0.0) if self.trend else z
-        if self.form.secondary_weight > 0.0:
+        if self.form.secondary_weight > 0.0 and len(sec):
             zs = sec["z"].to_numpy(dtype=float)
             zs = np.where(np.isfinite(zs), zs, 1.0e3)
             r = np.append(r, np.sqrt(self.form.secondary_weight) * zs)
@@ -770,15 +774,22 @@ def ensemble_study(members: list, cases: dict, settings: dict, references: str =
              **{f"{c} optimisation: lambda_max improvement [%]": reference.optima[c]["improvement"]
                 for c in cases if c in reference.optima}}
     conc = []
+    if not members:
+        log.warning("no admissible calibration (no parameter set met every target): the "
+                    "ensemble is empty")
     for key in (effects[0] if effects else {}):
         vals = np.array([e[key] for e in effects], dtype=float)
         conc.append({"conclusion": key, "paper": paper.get(key, np.nan),
                      "min": float(np.nanmin(vals)), "max": float(np.nanmax(vals)),
                      "n_members": len(vals),
                      "values": "; ".join(f"{v:.4g}" for v in vals)})
-    return EnsembleStudy(pd.DataFrame(mrows),
-                         pd.concat(drows, ignore_index=True) if drows else pd.DataFrame(),
-                         pd.DataFrame(crows), pd.DataFrame(conc))
+    return EnsembleStudy(
+        pd.DataFrame(mrows, columns=["member", "form", "J_all"] if not mrows else None),
+        pd.concat(drows, ignore_index=True) if drows else pd.DataFrame(
+            columns=["design", "table", "quantity", "paper", "ours", "error_pct", "member"]),
+        pd.DataFrame(crows, columns=None if crows else [
+            "member", "case", "lambda_improvement_pct", "x_f", "x_f_change_pct", "feasible"]),
+        pd.DataFrame(conc, columns=["conclusion", "paper", "min", "max", "n_members", "values"]))
 
 
 @dataclass

@@ -313,7 +313,7 @@ def heatmap(grid, path):
     return out
 
 
-def table7_trend(residuals, study=None, path=None):
+def table7_trend(residuals, study=None, path=None, reference=None):
     """Fig. "Table 7 trend": lambda_max and x_f of the nine Table 7 designs against b.
 
     Parameters
@@ -326,14 +326,23 @@ def table7_trend(residuals, study=None, path=None):
     path : path-like
         PNG to write.
     """
-    from .paper import TABLE7
+    from .paper import PAPER
 
-    b = np.array([r[3] for r in TABLE7], dtype=float)
-    names = [f"table7_{i}" for i in range(1, 10)]
+    reference = reference or PAPER
+    rows = sorted(reference.table7, key=lambda r: -float(r[3]))  # as published_designs()
     fig, ax = plt.subplots(1, 2, figsize=(13, 4.8))
+    if len(rows) < 2:
+        for a in ax:
+            a.text(0.5, 0.5, f"{reference.name} has no Table 7 designs", ha="center",
+                   transform=a.transAxes)
+            a.set_axis_off()
+        _save(fig, path)
+        return
+    b = np.array([r[3] for r in rows], dtype=float)
+    names = [f"table7_{i}" for i in range(1, len(rows) + 1)]
     for a, q, lab in [(ax[0], "lambda_max", r"$\lambda_{max}$ [rad]"), (ax[1], "x_f", r"$x_f$ [m]")]:
-        paper = [TABLE7[i][4 if q == "lambda_max" else 5] for i in range(9)]
-        a.plot(b, paper, "ko-", lw=2, ms=6, label="paper, Table 7", zorder=5)
+        paper = [r[4 if q == "lambda_max" else 5] for r in rows]
+        a.plot(b, paper, "ko-", lw=2, ms=6, label=f"{reference.name}, Table 7", zorder=5)
         frames = [(f, g) for f, g in residuals.groupby("form", sort=False)]
         if study is not None:
             frames.append(("study model", study))

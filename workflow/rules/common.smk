@@ -8,6 +8,16 @@ min_version("9.0")
 
 validate(config, "../schemas/config.schema.yaml")
 
+
+def _drop_nulls(section, key):
+    """A config file merged over config.yaml removes a case or form by setting it to null."""
+    if isinstance(config.get(section), dict) and isinstance(config[section].get(key), dict):
+        config[section][key] = {k: v for k, v in config[section][key].items() if v is not None}
+
+
+_drop_nulls("optimisation", "cases")
+_drop_nulls("identification", "forms")
+
 from gearwalk.config import ConfigError, check_config
 
 try:

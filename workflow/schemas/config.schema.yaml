@@ -85,7 +85,7 @@ properties:
         type: object
         minProperties: 1
         additionalProperties:
-          type: object
+          type: [object, "null"]
           properties:
             description: {type: string}
             targets: {enum: [all, table2]}
@@ -166,7 +166,8 @@ properties:
         type: object
         minProperties: 1
         propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
-        additionalProperties: {$ref: "#/definitions/case"}
+        additionalProperties:
+          oneOf: [{$ref: "#/definitions/case"}, {type: "null"}]
     required: [references, penalty, starts, screen, seed, pattern_search, nelder_mead, cases]
     additionalProperties: false
   nsga2:

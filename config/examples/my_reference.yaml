@@ -1,0 +1,9 @@
+# Your own results to compare with and to identify the unpublished parts against: here a
+# made-up drop-test record of the baseline landing (Table 2's quantities only). The layout
+# is config/reference_template.yaml's; sections left out are not compared or fitted.
+name: drop test (made up)
+table2:
+  x_f: {unit: m, model: 430.0}
+  sigma_max: {unit: '-', model: 0.85}
+  lambda_max: {unit: rad, model: 0.066}
+  M_b_max: {unit: N*m, model: 25100.0}
