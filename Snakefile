@@ -14,6 +14,7 @@ include: "workflow/rules/gsa.smk"
 include: "workflow/rules/optimisation.smk"
 include: "workflow/rules/pareto.smk"
 include: "workflow/rules/robustness.smk"
+include: "workflow/rules/robust.smk"
 include: "workflow/rules/report.smk"
 
 
@@ -39,4 +40,5 @@ rule all:
         rules.nsga2.output,
         rules.fig12.output,
         rules.robustness.output,
+        rules.robust.output,
         rules.report.output,

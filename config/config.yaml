@@ -212,3 +212,15 @@ robustness:
   runways: [dry, wet, icy]
   sink_speeds: [0.5, 1.0, 2.0]
   figure_design: feedforward  # the design of Figs. 9 and 10
+
+# Robust design (beyond the paper): NSGA-II over nsga2's variables, every candidate simulated on
+# every runway x sink speed above; minimise [worst-case lambda_max, x_f on the nominal
+# condition] subject to x_f <= x_f_factor * the baseline's on every condition and Eqs. 16-18 on
+# the nominal one. Sized to about 1 minute on 2 cores (pop_size * generations * 9 runs).
+robust:
+  pop_size: 24
+  generations: 30
+  seed: 5
+  init_spread: 0.2    # initial population within +-20 % of each range around the nominal pick
+  x_f_factor: 1.0
+  t_max: 60.0         # s; icy runways take about 25 s

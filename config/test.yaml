@@ -39,3 +39,6 @@ nsga2:
 robustness:
   runways: [dry, wet]
   sink_speeds: [0.5, 2.0]
+robust:
+  pop_size: 6
+  generations: 2

@@ -239,6 +239,12 @@ def check_config(config: dict) -> None:
         except ParameterError as exc:
             raise ConfigError(f"nsga2.t_max: value {nsga['t_max']} must exceed t_brake "
                               f"({exc})") from None
+    robust = config.get("robust")
+    if robust:
+        try:
+            resolve({**model, "t_max": robust["t_max"]})
+        except ParameterError as exc:
+            raise ConfigError(f"robust.t_max: value {robust['t_max']} ({exc})") from None
     rob = config.get("robustness")
     if rob:
         for rw in rob["runways"]:

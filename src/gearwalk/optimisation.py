@@ -106,6 +106,17 @@ class Problem:
     def constraint_names(self) -> list:
         return [f"g_{c['criterion']}" for c in self.constraints]
 
+    # NSGA-II's view (gearwalk.pareto): Eq. 19's objectives, scaled by the baseline's
+    objectives = ("x_f", "lambda_max")
+
+    @property
+    def objective_scale(self) -> tuple:
+        return tuple(self.references[f"{o}0"] for o in self.objectives)
+
+    def evaluate(self, U, stage: str) -> pd.DataFrame:
+        """Simulate unit-cube points and record them (:func:`evaluate`)."""
+        return evaluate(self, U, stage)
+
     @property
     def bounds(self) -> Bounds:
         return Bounds.from_dict(self.variables)

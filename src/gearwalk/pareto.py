@@ -1,5 +1,11 @@
 """Multi-objective optimisation of Section 5.2: NSGA-II on [x_f, lambda_max].
 
+:func:`run_nsga2` runs any problem that evaluates unit-cube points into records
+(``evaluate(U, stage)``) with ``objectives`` (two columns), ``constraint_names``,
+``objective_scale`` (for the hypervolume) and ``records``: the nominal
+:class:`gearwalk.optimisation.Problem`, or :class:`gearwalk.robust.RobustProblem`
+over many operating conditions.
+
 pymoo's NSGA-II minimises ``[x_f, lambda_max]`` subject to Eqs. 16-18 (the
 normalised ``g_A_lambda``, ``g_A_lambda_hf``, ``g_A_Mb_hf`` of
 :mod:`gearwalk.optimisation`); a failed run gets objectives and constraints of
@@ -50,17 +56,17 @@ NSGA2_CONSTRAINTS = tuple(c for c in PAPER_CONSTRAINTS if c["criterion"] != "x_f
 class _Moo(PymooProblem):
     def __init__(self, problem: Problem, n_gen=0):
         super().__init__(n_var=len(problem.names), n_obj=2,
-                         n_ieq_constr=len(problem.constraints), xl=0.0, xu=1.0)
+                         n_ieq_constr=len(problem.constraint_names), xl=0.0, xu=1.0)
         self.problem = problem
         self.n_gen = n_gen
         self.calls = 0
 
     def _evaluate(self, x, out, *args, **kwargs):
         self.calls += 1
-        rec = evaluate(self.problem, x, f"generation {self.calls}")
+        rec = self.problem.evaluate(x, f"generation {self.calls}")
         ok = (rec["status"] == "ok").to_numpy()
-        F = np.column_stack([rec["x_f"], rec["lambda_max"]]).astype(float)
-        G = rec[self.problem.constraint_names].to_numpy(dtype=float)
+        F = rec[list(self.problem.objectives)].to_numpy(dtype=float, copy=True)
+        G = rec[self.problem.constraint_names].to_numpy(dtype=float, copy=True)
         F[~ok] = FAILED
         G[~ok] = FAILED
         out["F"] = F
@@ -104,7 +110,7 @@ def _hash(obj) -> str:
     return hashlib.sha1(json.dumps(obj, sort_keys=True, default=str).encode()).hexdigest()
 
 
-def _hv(opt, refs):
+def _hv(opt, scale):
     if opt is None or len(opt) == 0:
         return 0.0, 0
     F = opt.get("F")
@@ -113,7 +119,7 @@ def _hv(opt, refs):
     F = F[feas]
     if len(F) == 0:
         return 0.0, 0
-    Fn = F / np.array([refs["x_f0"], refs["lambda_max0"]])
+    Fn = F / np.asarray(scale, dtype=float)
     return float(HV(ref_point=np.array(HV_REF))(Fn)), int(len(F))
 
 
@@ -151,7 +157,7 @@ def _save_checkpoint(ckpt: Path, stamp, algorithm, problem, hv_rows) -> None:
                      "records": problem.records, "hv": hv_rows}, fh)
 
 
-def _front(algorithm, evals: pd.DataFrame) -> pd.DataFrame:
+def _front(algorithm, evals: pd.DataFrame, sort_by: str = "x_f") -> pd.DataFrame:
     """The feasible members of the final non-dominated set, looked up by evaluation id."""
     opt = algorithm.opt
     if opt is None or not len(opt):
@@ -161,7 +167,7 @@ def _front(algorithm, evals: pd.DataFrame) -> pd.DataFrame:
     front = evals.set_index("evaluation", drop=False).loc[ids].reset_index(drop=True)
     front = front.drop_duplicates(subset=[c for c in evals.columns if c not in
                                           ("evaluation", "stage", "run_time")])
-    return front.sort_values("x_f").reset_index(drop=True)
+    return front.sort_values(sort_by).reset_index(drop=True)
 
 
 def run_nsga2(problem: Problem, center: dict, pop_size: int = 80, generations: int = 200,
@@ -190,10 +196,13 @@ def run_nsga2(problem: Problem, center: dict, pop_size: int = 80, generations: i
     -------
     ParetoResult
     """
-    settings = {"variables": problem.variables, "base": problem.base, "refs": problem.references,
-                "criteria": problem.settings, "penalty": problem.penalty, "center": center,
-                "pop_size": pop_size, "generations": generations, "seed": seed,
-                "init_spread": init_spread, "constraints": problem.constraints}
+    settings = {"problem": type(problem).__name__, "variables": problem.variables,
+                "base": problem.base, "refs": problem.references, "criteria": problem.settings,
+                "penalty": problem.penalty, "center": center, "pop_size": pop_size,
+                "generations": generations, "seed": seed, "init_spread": init_spread,
+                "constraints": getattr(problem, "constraints", None),
+                "constraint_names": problem.constraint_names,
+                "conditions": getattr(problem, "conditions", None)}
     stamp = _hash(settings)
     ckpt = Path(checkpoint) if checkpoint else None
     state = _load_checkpoint(ckpt, stamp)
@@ -214,7 +223,7 @@ def run_nsga2(problem: Problem, center: dict, pop_size: int = 80, generations: i
         algorithm.next()
         gen = len(hv_rows) + 1
         bar.update(gen)
-        hv, nf = _hv(algorithm.opt, problem.references)
+        hv, nf = _hv(algorithm.opt, problem.objective_scale)
         hv_rows.append({"generation": gen, "hypervolume": hv, "n_front": nf})
         if ckpt:
             _save_checkpoint(ckpt, stamp, algorithm, problem, hv_rows)
@@ -222,7 +231,7 @@ def run_nsga2(problem: Problem, center: dict, pop_size: int = 80, generations: i
             raise KeyboardInterrupt(f"stopped after generation {gen} (stop_after)")
     bar.close()
     evals = pd.concat(problem.records, ignore_index=True)
-    front = _front(algorithm, evals)
+    front = _front(algorithm, evals, problem.objectives[0])
     if ckpt and ckpt.exists():
         ckpt.unlink()
     return ParetoResult(front, evals, pd.DataFrame(hv_rows), resumed)

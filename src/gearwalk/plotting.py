@@ -400,3 +400,56 @@ def gsa_figure(indices, contributions, path):
     fig.suptitle("Global sensitivity (SALib) beside the regression contributions")
     fig.tight_layout(rect=(0, 0.07, 1, 0.95))
     _save(fig, path)
+
+
+def robust_figure(front, nominal, picks, conditions, nominal_condition, path):
+    """The robust front beside the nominal front on all conditions, and the picks.
+
+    (a) worst-case lambda_max over every runway and sink speed against x_f on the
+    nominal condition: the robust front, and the nominal (dry-only) front evaluated on
+    all conditions; (b) lambda_max and (c) x_f of the baseline, the nominal pick and
+    the robust pick on every condition.
+    """
+    from .robust import condition_name
+
+    nom = condition_name(*nominal_condition)
+    fig, ax = plt.subplots(1, 3, figsize=(17, 5))
+    a = ax[0]
+    f = front.sort_values("x_f_nominal")
+    a.plot(f["x_f_nominal"], f["worst_lambda_max"], "o-", ms=4, label=f"robust front ({len(f)})")
+    n = nominal.sort_values(f"x_f@{nom}")
+    a.plot(n[f"x_f@{nom}"], n["worst_lambda_max"], "s", ms=4, alpha=0.7,
+           label=f"nominal front ({len(n)}) on all conditions")
+    for d, m in (("baseline", "*"), ("nominal pick", "D"), ("robust pick", "P")):
+        g = picks[picks["design"] == d]
+        if len(g):
+            a.plot(g.loc[g["condition"] == nom, "x_f"], [g["lambda_max"].max()], m, ms=12,
+                   mec="k", label=d)
+    a.set_xlabel(f"$x_f$ on the nominal condition ({nom}) [m]")
+    a.set_ylabel(r"worst-case $\lambda_{max}$ over all conditions [rad]")
+    a.set_title("(a) robust and nominal fronts, worst case", fontsize=10)
+    a.grid(alpha=0.3)
+    a.legend(fontsize=8)
+    names = [condition_name(*c) for c in conditions]
+    x = np.arange(len(names))
+    designs = list(dict.fromkeys(picks["design"]))
+    w = 0.8 / max(len(designs), 1)
+    base = picks[picks["design"] == "baseline"].set_index("condition")
+    for k, d in enumerate(designs):
+        g = picks[picks["design"] == d].set_index("condition").reindex(names)
+        ax[1].bar(x + (k - len(designs) / 2 + 0.5) * w, g["lambda_max"], w, label=d)
+        if len(base):
+            rel = 100 * (g["x_f"] / base["x_f"].reindex(names) - 1)
+            ax[2].bar(x + (k - len(designs) / 2 + 0.5) * w, rel, w, label=d)
+    ax[1].set_ylabel(r"$\lambda_{max}$ [rad]")
+    ax[1].set_title(r"(b) $\lambda_{max}$ on every condition", fontsize=10)
+    ax[2].set_ylabel("$x_f$ against the baseline on the same condition [%]")
+    ax[2].set_title("(c) taxiing distance on every condition", fontsize=10)
+    ax[2].axhline(0, color="k", lw=0.8)
+    for a in ax[1:]:
+        a.set_xticks(x, names, rotation=35, ha="right", fontsize=8)
+        a.grid(alpha=0.3, axis="y")
+        a.legend(fontsize=8)
+    fig.suptitle("Robust design across runways and sink speeds (runway/sink speed [m/s])")
+    fig.tight_layout()
+    _save(fig, path)

@@ -289,6 +289,8 @@ def _load(inp: dict) -> dict:
          "heatmap": pd.read_csv(inp["heatmap_csv"], header=[0, 1], index_col=0)}
     d["robustness_design"] = read_parquet(inp["robustness_series"]).attrs.get("design",
                                                                             "feedforward")
+    if inp.get("robust_picks"):
+        d["robust_picks"] = pd.read_csv(inp["robust_picks"])
     d["robustness_claims"] = robustness_claims(d["grid"], d["robustness_design"])
     return d
 
@@ -339,6 +341,37 @@ def differences(d: dict, reference: Reference = PAPER) -> list[str]:
         if not c["holds"]:
             out.append(f"Robustness: '{c['claim']}' does not hold here ({c['evidence']}).")
     return out
+
+
+def robust_summary(picks: pd.DataFrame) -> tuple[pd.DataFrame, list[str]]:
+    """The picks side by side on every condition, and the price of robustness in words."""
+    wide = picks.pivot_table(index="condition", columns="design",
+                             values=["lambda_max", "x_f"], sort=False)
+    wide.columns = [f"{q} {d}" for q, d in wide.columns]
+    text = []
+    designs = set(picks["design"])
+    nom = picks["condition"].iloc[0]
+    if {"nominal pick", "robust pick"} <= designs:
+        g = picks.set_index(["design", "condition"])
+        n, r = g.loc[("nominal pick", nom)], g.loc[("robust pick", nom)]
+        wn = picks.loc[picks["design"] == "nominal pick", "lambda_max"].max()
+        wr = picks.loc[picks["design"] == "robust pick", "lambda_max"].max()
+        text.append(f"Worst case over every condition: lambda_max {wr:.4f} rad for the robust "
+                    f"pick against {wn:.4f} rad for the nominal pick ({100 * (wr / wn - 1):+.1f} "
+                    "%).")
+        text.append(f"Price of robustness on the nominal condition ({nom}): x_f {r['x_f']:.1f} m "
+                    f"against {n['x_f']:.1f} m ({100 * (r['x_f'] / n['x_f'] - 1):+.1f} %), "
+                    f"lambda_max {r['lambda_max']:.4f} against {n['lambda_max']:.4f} rad "
+                    f"({100 * (r['lambda_max'] / n['lambda_max'] - 1):+.1f} %).")
+        for rw in dict.fromkeys(picks["runway"]):
+            sub = picks[picks["runway"] == rw].groupby("design")["x_f"].max()
+            text.append(f"{rw}: longest x_f over the sink speeds, robust pick {sub.get('robust pick', np.nan):.0f} m, "
+                        f"nominal pick {sub.get('nominal pick', np.nan):.0f} m, baseline "
+                        f"{sub.get('baseline', np.nan):.0f} m.")
+    elif "robust pick" not in designs:
+        text.append("No robust front member stops within the baseline's x_f on the nominal "
+                    "condition: there is no robust pick.")
+    return wide.reset_index(), text
 
 
 def _contributions_table(long: pd.DataFrame, reference: Reference) -> pd.DataFrame:
@@ -411,7 +444,17 @@ def build_report(inp: dict, out_path, config: dict, root=".",
     prov = provenance(config, inp["benchmarks"], root)
     ranking = d["ranking"].drop(columns=["description", "values"])
     sec = pd.DataFrame(d["identification"]["study_model"]["secondary"])
-    page = env.get_template("report.html.j2").render(
+    robust_html = ""
+    if "robust_picks" in d:
+        wide, text = robust_summary(d["robust_picks"])
+        robust_html = jinja2.utils.markupsafe.Markup(
+            "<p>Beyond the paper: the controller optimised on every runway and sink speed at "
+            "once (worst-case lambda_max and nominal x_f; x_f within the baseline's on every "
+            "condition). The nominal pick is the dry-runway NSGA-II's (lowest lambda_max "
+            "with x_f within the baseline's), the robust pick the robust front's by the same "
+            "rule.</p><ul>" + "".join(f"<li>{html.escape(t)}</li>" for t in text) + "</ul>"
+            + table(wide))
+    page = env.get_template("report.html.j2").render(robust_html=robust_html,
         reference=reference, banner=config_differences(config), verdicts=verdicts(d, reference),
         tol=TOL, d=d, figs=figs, differences=differences(d, reference), prov=prov,
         ranking=ranking, descriptions=d["ranking"][["form", "description", "values"]],

@@ -19,6 +19,7 @@ BENCHMARKS = [
         "nsga2",
         "fig12",
         "robustness",
+        "robust",
     ]
 ]
 
@@ -58,6 +59,8 @@ rule report:
         heatmap_csv=rules.robustness.output.heatmap_csv,
         fig9=rules.robustness.output.fig9,
         fig10=rules.robustness.output.fig10,
+        robust_picks=rules.robust.output.picks,
+        robust_figure=rules.robust.output.figure,
     output:
         html=report(f"{RESULTS}/report/report.html", caption="../report/report.rst", category="Report"),
     params:

@@ -187,6 +187,17 @@ properties:
       constraints: {type: array, items: {$ref: "#/definitions/constraint"}, minItems: 1}
     required: [variables, pop_size, generations, seed, init_spread, x_f_limit, t_max, center_case]
     additionalProperties: false
+  robust:
+    type: object
+    properties:
+      pop_size: {type: integer, minimum: 4}
+      generations: {type: integer, minimum: 1}
+      seed: {type: integer, minimum: 0}
+      init_spread: {type: number, exclusiveMinimum: 0, maximum: 1}
+      x_f_factor: {type: number, exclusiveMinimum: 0}
+      t_max: {type: number, exclusiveMinimum: 0}
+    required: [pop_size, generations, seed, init_spread, x_f_factor, t_max]
+    additionalProperties: false
   robustness:
     type: object
     properties:
@@ -195,5 +206,5 @@ properties:
       figure_design: {type: string}
     required: [runways, sink_speeds, figure_design]
     additionalProperties: false
-required: [model, criteria, identification, doe, sensitivity, gsa, optimisation, nsga2, robustness]
+required: [model, criteria, identification, doe, sensitivity, gsa, optimisation, nsga2, robustness, robust]
 additionalProperties: false

@@ -1,0 +1,50 @@
+"""Robust design: NSGA-II across every runway and sink speed, against the nominal front."""
+
+from gearwalk.io import read_metadata, read_parquet, setup_logging, write_csv, write_parquet
+from gearwalk.optimisation import references_from
+from gearwalk.paper import reference_from_input
+from gearwalk.pareto import run_nsga2
+from gearwalk.parameters import resolve
+from gearwalk.plotting import robust_figure
+from gearwalk.robust import RobustProblem, on_conditions, pick, picks_table
+from gearwalk.validation import read_baseline
+
+sm = snakemake  # noqa: F821
+log = setup_logging(sm.log[0])
+r = sm.params.robust
+model = resolve(sm.params.model)
+conditions = [(rw, float(v)) for rw in sm.params.runways for v in sm.params.sink_speeds]
+nominal = (model["runway"], float(model["sink_speed"]))
+if nominal not in conditions:
+    conditions.insert(0, nominal)
+base_crit = read_baseline(sm.input.baseline).criteria
+refs = references_from(sm.params.references, base_crit, reference_from_input(sm.input.reference))
+baseline = on_conditions([{}], conditions, sm.params.model, sm.params.criteria, sm.threads,
+                         r["t_max"])
+problem = RobustProblem(sm.params.variables, sm.params.model, conditions, nominal, baseline,
+                        refs, r["x_f_factor"], settings=sm.params.criteria, threads=sm.threads,
+                        t_max=r["t_max"], penalty=sm.params.penalty)
+names = list(sm.params.variables)
+nom_front = read_parquet(sm.input.nominal)
+nom_pick = pick(nom_front, names, "x_f", "lambda_max", refs["x_f0"])
+center = nom_pick or {k: (lo + hi) / 2 for k, (lo, hi) in sm.params.variables.items()}
+log.info("robust NSGA-II: pop %d, %d generations over %d conditions, around %s", r["pop_size"],
+         r["generations"], len(conditions), center)
+res = run_nsga2(problem, center, pop_size=r["pop_size"], generations=r["generations"],
+                seed=r["seed"], init_spread=r["init_spread"], checkpoint=sm.params.checkpoint)
+nom = on_conditions(nom_front[names].to_dict("records"), conditions, sm.params.model,
+                    sm.params.criteria, sm.threads, r["t_max"])
+nom = nom.join(nom_front[names + ["x_f", "lambda_max"]].reset_index(drop=True))
+rob_pick = pick(res.front, names, "x_f_nominal", "worst_lambda_max", refs["x_f0"])
+table = picks_table({"baseline": {}, "nominal pick": nom_pick, "robust pick": rob_pick},
+                    conditions, sm.params.model, sm.params.criteria, sm.threads, r["t_max"])
+log.info("picks on every condition:\n%s", table.to_string())
+meta = {"stage": "robust", "conditions": [list(c) for c in conditions], "nominal": list(nominal),
+        "references": refs, "settings": r, "variables": sm.params.variables,
+        "picks": {"nominal": nom_pick, "robust": rob_pick}}
+write_parquet(res.front, sm.output.front, metadata=meta)
+write_parquet(res.evaluations, sm.output.evaluations, metadata=meta)
+write_parquet(nom, sm.output.nominal, metadata=meta)
+write_csv(res.hypervolume, sm.output.hypervolume, index=False, float_format="%.6g")
+write_csv(table, sm.output.picks, index=False, float_format="%.6g")
+robust_figure(res.front, nom, table, conditions, nominal, sm.output.figure)
