@@ -1,24 +1,41 @@
-"""Benchmark of the simulator: per-run time, batch throughput, accuracy vs step.
+"""Benchmark of the simulator: per-run time, steps, batch throughput, accuracy, JIT, LHS.
 
-Run: ``.venv/bin/python bench/bench_simulation.py`` (add ``--quick`` for fewer repeats).
-Prints numbers measured in this one run; the target is <= 10 ms median per
-baseline run on one core (JIT compile excluded), x_f and lambda_max changing by
-< 0.5 % when the step is halved.
+Run: ``.venv/bin/python bench/bench_simulation.py`` (``--quick`` for fewer repeats); the
+last output is kept in ``bench/last_run.txt``. Everything is measured in this one run on the
+study's model (``config/config.yaml``), and the integrators are compared interleaved, so the
+ratios hold whatever the host's load:
+
+1. a baseline run pinned to each core: the exponential integrator (``etd4``, default) and
+   the first study's classical RK4 (``rk4``), RK4 steps per controller period;
+2. batch throughput of DOE-like runs on 1 and 2 threads (target: >= 500 runs/s on 2 cores);
+3. accuracy: step halving on every runway and sink speed (target: < 0.5 % on dry), and the
+   criteria of the 13 published designs against a reference (classical RK4 at a quarter of
+   the step) for both integrators (target: etd4 moves the comparison by < 0.2 %);
+4. JIT compile time of a cold start (a fresh cache folder, in a subprocess) and the optimal
+   LHS annealing (10^6 moves, 500 x 9).
 """
 
 import argparse
 import math
 import os
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numba
 import numpy as np
+import yaml
 
 import gearwalk as gw
+from gearwalk.identification import published_designs
 from gearwalk.parameters import pack, resolve
 from gearwalk.simulation import N_COL, n_rows, run_packed
+
+ROOT = Path(__file__).resolve().parents[1]
+MODEL = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["model"]
 
 
 @numba.njit(cache=True)
@@ -32,101 +49,144 @@ def reference_work(n):
     return acc
 
 
+def per_run(reps):
+    kernels = {}
+    for integ in ("etd4", "rk4"):
+        params = resolve({**MODEL, "integrator": integ})
+        kernels[integ] = (pack(params), np.empty((n_rows(params), N_COL)))
+        run_packed(*kernels[integ])
+    reference_work(10)
+    cpus = sorted(os.sched_getaffinity(0))
+    out = {}
+    for cpu in cpus:
+        os.sched_setaffinity(0, {cpu})
+        ts = {k: [] for k in kernels}
+        ref = []
+        for _ in range(reps):  # interleaved, so both see the same host load
+            for k, (p, rec) in kernels.items():
+                t = time.perf_counter()
+                rows, st, steps = run_packed(p, rec)
+                ts[k].append(time.perf_counter() - t)
+                out.setdefault(("steps", k), (rows, steps))
+            t = time.perf_counter()
+            reference_work(200000)
+            ref.append(time.perf_counter() - t)
+        out[cpu] = ({k: statistics.median(v) for k, v in ts.items()},
+                    {k: min(v) for k, v in ts.items()}, statistics.median(ref))
+    os.sched_setaffinity(0, set(cpus))
+    print("\n1. baseline run of the study model (identified), kernel only, pinned to each core")
+    for k in kernels:
+        rows, steps = out[("steps", k)]
+        print(f"  {k}: {rows * MODEL_DT():.2f} s simulated, {rows} controller periods, {steps} "
+              f"RK4 steps ({steps / rows:.3f} per period)")
+    for cpu in cpus:
+        med, mn, ref = out[cpu]
+        print(f"  cpu {cpu}: etd4 median {1e3 * med['etd4']:.2f} ms (min {1e3 * mn['etd4']:.2f}), "
+              f"rk4 median {1e3 * med['rk4']:.2f} ms (min {1e3 * mn['rk4']:.2f}); "
+              f"etd4/rk4 {med['etd4'] / med['rk4']:.3f}; etd4 / 4 ms target "
+              f"{med['etd4'] / 0.004:.2f}; reference workload {1e3 * ref:.2f} ms")
+    full = []
+    for _ in range(reps):
+        t = time.perf_counter()
+        gw.simulate(MODEL)
+        full.append(time.perf_counter() - t)
+    print(f"  gw.simulate() (validation, buffer, copy): median {1e3 * statistics.median(full):.2f} ms")
+
+
+def MODEL_DT():
+    return resolve(MODEL)["dt_ctrl"]
+
+
+def throughput(n):
+    rng = np.random.default_rng(0)
+    sets = [{"K_p": float(rng.uniform(10, 2000)), "K_I": float(rng.uniform(0, 3000)),
+             "K_D": float(rng.uniform(0, 30))} for _ in range(n)]
+    print(f"\n2. batch of {n} DOE-like runs (K_p, K_I, K_D over Table 3's ranges) with criteria")
+    rates = {}
+    for integ in ("etd4", "rk4"):
+        base = {**MODEL, "integrator": integ}
+        gw.simulate_batch(sets[:4], base=base)
+        for th in sorted({1, numba.config.NUMBA_NUM_THREADS}):
+            t = time.perf_counter()
+            df = gw.simulate_batch(sets, base=base, threads=th)
+            el = time.perf_counter() - t
+            rates[(integ, th)] = n / el
+            print(f"  {integ}, {th} thread(s): {el:.2f} s, {n / el:.0f} runs/s, "
+                  f"{df['steps'].mean():.0f} RK4 steps per run")
+    th = max(k[1] for k in rates)
+    print(f"  etd4/rk4 throughput on {th} threads: {rates[('etd4', th)] / rates[('rk4', th)]:.2f}; "
+          f"etd4 / 500 runs/s target: {rates[('etd4', th)] / 500:.2f}")
+
+
+def accuracy():
+    print("\n3a. step halving (dt 1e-3 -> 5e-4, step factors halved) on the study model")
+    print(f"  {'runway':6} {'sink':>4} {'x_f [m]':>9} {'dx_f %':>8} {'lambda_max':>10} "
+          f"{'dlam %':>8} {'x_f spread %':>12} {'lam spread %':>12}")
+    for rw in ("dry", "wet", "icy"):
+        for sink in (0.5, 1.0, 2.0):
+            base = {**MODEL, "runway": rw, "sink_speed": sink}
+            a = gw.criteria(gw.simulate(base))
+            b = gw.criteria(gw.simulate({**base, "dt": 5.0e-4, "slip_step_factor": 1.25,
+                                         "etd_step_factor": 10.0}))
+            cs = [gw.criteria(gw.simulate({**base, "v_0": base.get("v_0", 77.0) + d}))
+                  for d in (0, 2e-6, 1e-5, 1e-4)]
+            xs = [c["x_f"] for c in cs]
+            ls = [c["lambda_max"] for c in cs]
+            print(f"  {rw:6} {sink:4.1f} {a['x_f']:9.2f} {100 * (a['x_f'] / b['x_f'] - 1):+8.3f} "
+                  f"{a['lambda_max']:10.5f} {100 * (a['lambda_max'] / b['lambda_max'] - 1):+8.3f}"
+                  f" {100 * (max(xs) - min(xs)) / xs[0]:12.3f} "
+                  f"{100 * (max(ls) - min(ls)) / ls[0]:12.3f}")
+    print("  (spread: range when v_0 moves by 2e-6, 1e-5, 1e-4 m/s at a fixed step: the sampled "
+          "loop's lock/release decisions)")
+    print("\n3b. the 13 published designs against a reference (classical RK4, a quarter of the "
+          "step), max |difference| [%]")
+    designs = [d["overrides"] for d in published_designs()]
+    ref = gw.simulate_batch(designs, base={**MODEL, "integrator": "rk4", "dt": 2.5e-4,
+                                           "slip_step_factor": 0.625})
+    res = {}
+    for integ in ("etd4", "rk4"):
+        df = gw.simulate_batch(designs, base={**MODEL, "integrator": integ})
+        res[integ] = {k: float(np.max(np.abs(df[k] / ref[k] - 1))) * 100
+                      for k in ("x_f", "lambda_max", "sigma_max", "A_lambda_max")}
+        print(f"  {integ}: " + ", ".join(f"{k} {v:.3f}" for k, v in res[integ].items()))
+    print("  etd4 minus rk4 (how far the new integrator moves the comparison): "
+          + ", ".join(f"{k} {res['etd4'][k] - res['rk4'][k]:+.3f} pp" for k in res["etd4"]))
+
+
+def jit_and_lhs():
+    print("\n4. start-up and design")
+    with tempfile.TemporaryDirectory() as tmp:
+        env = {**os.environ, "GEARWALK_CACHE_DIR": tmp}
+        code = "import gearwalk as gw; gw.simulate(); gw.simulate_batch([{}, {}])"
+        for label in ("cold (empty cache): compile", "warm (cache filled): load"):
+            t = time.perf_counter()
+            subprocess.run([sys.executable, "-c", code], env=env, check=True)
+            print(f"  python + import + first runs, JIT {label}: {time.perf_counter() - t:.1f} s")
+    from gearwalk.sampling import optimal_lhs
+
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["doe"]
+    for it in (cfg["iterations"],):
+        t = time.perf_counter()
+        d = optimal_lhs(cfg["ranges"], cfg["n_samples"], cfg["seed"], iterations=it)
+        print(f"  optimal LHS {cfg['n_samples']} x {len(cfg['ranges'])}, {it} moves: "
+              f"{time.perf_counter() - t:.1f} s, phi_50 {d.metrics['phi_p']:.3f}, min distance "
+              f"{d.metrics['min_distance']:.3f} ({d.metrics['min_distance_ratio']:.2f}x random)")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args()
-    reps = 11 if args.quick else 31
-    nbatch = 100 if args.quick else 400
-
     t0 = time.perf_counter()
-    gw.simulate()
-    gw.simulate_batch([{}])
+    gw.simulate(MODEL)
+    gw.simulate_batch([{}], base=MODEL)
     print(f"first call (JIT compile or cache load): {time.perf_counter() - t0:.2f} s")
     print(f"machine: {os.cpu_count()} cores, numba threads {numba.config.NUMBA_NUM_THREADS}, "
           f"python {sys.version.split()[0]}, numba {numba.__version__}")
-
-    # 1. one baseline run on one core
-    params = resolve()
-    p = pack(params)
-    rec = np.empty((n_rows(params), N_COL))
-    cpus = sorted(os.sched_getaffinity(0))
-    per_cpu = {}
-    ref = {}
-    reference_work(10)
-    for cpu in cpus:  # the kernel alone, pinned to each core in turn, into one reused buffer
-        os.sched_setaffinity(0, {cpu})
-        ts, rs = [], []
-        for _ in range(reps):  # interleaved with the reference workload on the same core
-            t = time.perf_counter()
-            rows, st, steps = run_packed(p, rec)
-            ts.append(time.perf_counter() - t)
-            t = time.perf_counter()
-            reference_work(200000)
-            rs.append(time.perf_counter() - t)
-        per_cpu[cpu] = ts
-        ref[cpu] = rs
-    os.sched_setaffinity(0, set(cpus))
-    full = []
-    for _ in range(reps):  # the public call: validation, a fresh buffer, a copy of the rows
-        t = time.perf_counter()
-        r = gw.simulate()
-        full.append(time.perf_counter() - t)
-    kern = [t for ts in per_cpu.values() for t in ts]
-    med = statistics.median(kern)
-    sim_t = r.series[-1, 0]
-    print(f"\nbaseline run: {sim_t:.2f} s simulated, {steps} RK4 steps, {rows} controller periods")
-    print(f"  {reps} runs per core; the cores of this VM differ in speed, so each is shown")
-    for cpu, ts in per_cpu.items():
-        m = statistics.median(ts)
-        r = statistics.median(ref[cpu])
-        print(f"  kernel pinned to cpu {cpu}: median {1e3 * m:.2f} ms (min {1e3 * min(ts):.2f}), "
-              f"ratio to the 10 ms target {m / 0.010:.2f}; reference workload {1e3 * r:.2f} ms, "
-              f"kernel/reference {m / r:.2f}")
-    print("  (this VM's cores swing by up to ~50 % with the host's load; the reference is compute"
-          " only, so kernel/reference shows how much of a slow-down is memory contention:"
-          " 2.4 on a quiet host, 3.4 on a busy one when measured here)")
-    print(f"  all cores: median {1e3 * med:.2f} ms; simulate() median "
-          f"{1e3 * statistics.median(full):.2f} ms")
-    best = min(statistics.median(ts) for ts in per_cpu.values())
-    print(f"  fastest core: {sim_t / best:.0f}x faster than real time; "
-          f"{1e9 * best / steps / 4:.0f} ns per RHS call")
-
-    # 2. batch throughput, 1 core vs all cores (DOE-like spread of parameters)
-    rng = np.random.default_rng(0)
-    sets = [{"K_p": float(rng.uniform(10, 2000)), "K_I": float(rng.uniform(0, 3000)),
-             "K_D": float(rng.uniform(0, 30))} for _ in range(nbatch)]
-    rates = {}
-    for th in sorted({1, numba.config.NUMBA_NUM_THREADS}):
-        t = time.perf_counter()
-        gw.simulate_batch(sets, threads=th)
-        el = time.perf_counter() - t
-        rates[th] = nbatch / el
-        print(f"\nbatch of {nbatch} DOE-like runs with criteria, {th} thread(s): {el:.2f} s, "
-              f"{rates[th]:.0f} runs/s")
-    if len(rates) > 1:
-        print(f"  speed-up all cores / one core: {rates[max(rates)] / rates[1]:.2f}")
-
-    # 3. accuracy: step halved (dt and slip_step_factor), every runway and sink speed
-    print("\naccuracy: change when the step is halved (dt 1e-3 -> 5e-4, slip factor 2.5 -> 1.25)")
-    print(f"  {'runway':6} {'sink':>4} {'x_f [m]':>9} {'dx_f %':>8} {'lambda_max':>10} {'dlam %':>8}"
-          f" {'x_f spread %':>12} {'lam spread %':>10}")
-    for rw in ("dry", "wet", "icy"):
-        for sink in (0.5, 1.0, 2.0):
-            a = gw.criteria(gw.simulate({"runway": rw, "sink_speed": sink}))
-            b = gw.criteria(gw.simulate({"runway": rw, "sink_speed": sink, "dt": 5.0e-4,
-                                         "slip_step_factor": 1.25}))
-            cs = [gw.criteria(gw.simulate({"runway": rw, "sink_speed": sink, "v_0": 77.0 + d}))
-                  for d in (0, 2e-6, 1e-5, 1e-4)]
-            xs = [c["x_f"] for c in cs]
-            ls = [c["lambda_max"] for c in cs]
-            spread = 100 * (max(xs) - min(xs)) / xs[0]
-            lspread = 100 * (max(ls) - min(ls)) / ls[0]
-            print(f"  {rw:6} {sink:4.1f} {a['x_f']:9.2f} {100 * (a['x_f'] / b['x_f'] - 1):+8.3f} "
-                  f"{a['lambda_max']:10.5f} {100 * (a['lambda_max'] / b['lambda_max'] - 1):+8.4f}"
-                  f" {spread:12.3f} {lspread:10.3f}")
-    print("  (spread: range of x_f and lambda_max when v_0 moves by 2e-6, 1e-5, 1e-4 m/s at a"
-          " fixed step: the chaotic skid cycles on wet and icy runways)")
+    per_run(11 if args.quick else 31)
+    throughput(100 if args.quick else 400)
+    accuracy()
+    jit_and_lhs()
 
 
 if __name__ == "__main__":

@@ -109,7 +109,7 @@ identification:
   ensemble:           # admissible calibrations (every target met), spread out
     members: 6
     spread: 0.1       # smallest distance between members of one form (unit cube)
-    refine: 3         # more refinements of each admissible form, from further screened points
+    refine: 2         # more refinements of each admissible form, from further screened points
     cases: [feedback, feedforward]
     optimisation:     # a reduced budget of the single-objective search
       starts: 2
@@ -123,7 +123,7 @@ doe:
   n_samples: 500
   seed: 2024
   iterations: 1000000 # phi_p annealing moves
-  chunks: 4           # simulation jobs (raise on a cluster)
+  chunks: 2           # simulation jobs, one per core here (the SLURM profile has 25)
   ranges:
     P_0: [0.0, 2.0]
     P_x: [8.0, 10.0]
@@ -146,9 +146,10 @@ sensitivity:
 # Sobol' S1/ST from a Saltelli design of n_base * (9 + 2) runs, simulated in `chunks` jobs
 gsa:
   n_base: 512         # a power of two; 5632 runs, about 20 s on 2 cores
-  chunks: 4
+  chunks: 2
   seed: 13
-  resamples: 100      # bootstrap resamples of the confidence intervals
+  resamples: 30       # bootstrap resamples of delta and RBD-FAST (delta's KDE: ~0.25 s each)
+  sobol_resamples: 100
   r2_trust: 0.7       # below this R^2 the regression's shares are marked untrusted
 
 # Single-objective optimisation (Section 5.1): minimise lambda_max s.t. Eqs. 15-18.
@@ -216,9 +217,10 @@ robustness:
 # Robust design (beyond the paper): NSGA-II over nsga2's variables, every candidate simulated on
 # every runway x sink speed above; minimise [worst-case lambda_max, x_f on the nominal
 # condition] subject to x_f <= x_f_factor * the baseline's on every condition and Eqs. 16-18 on
-# the nominal one. Sized to about 1 minute on 2 cores (pop_size * generations * 9 runs).
+# the nominal one. Sized to about 40 s on 2 cores (pop_size * generations * 9 runs; the wet
+# and icy ones take 2-4 times a dry run's time).
 robust:
-  pop_size: 24
+  pop_size: 20
   generations: 30
   seed: 5
   init_spread: 0.2    # initial population within +-20 % of each range around the nominal pick

@@ -24,6 +24,7 @@ gsa:
   n_base: 8
   chunks: 2
   resamples: 10
+  sobol_resamples: 10
 optimisation:
   starts: 2
   screen: 8

@@ -179,7 +179,7 @@ def test_case_bounds_change_reruns_that_case_and_its_users(study):
 
 def test_nsga2_generations_change_reruns_nsga2_and_its_readers(study):
     jobs = jobs_after(study, {"nsga2": {"generations": 4}})
-    assert jobs == {"nsga2": 1, "fig12": 1, "robustness": 1, "report": 1}
+    assert jobs == {"nsga2": 1, "fig12": 1, "robustness": 1, "robust": 1, "report": 1}
 
 
 def test_optimisation_settings_do_not_rerun_doe(study):
@@ -206,7 +206,7 @@ def test_bad_config_fails_at_start(study, tmp_path, patch, needle):
 
 
 FIGURES = ("fig4", "fig6", "ident_trend", "sensitivity_figure", "gsa_figure", "fig8", "fig12",
-           "hv_figure", "heatmap", "fig9", "fig10")
+           "hv_figure", "heatmap", "fig9", "fig10", "robust_figure")
 
 
 def test_report_names_every_table_and_figure(study):

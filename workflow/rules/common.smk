@@ -11,8 +11,12 @@ validate(config, "../schemas/config.schema.yaml")
 
 def _drop_nulls(section, key):
     """A config file merged over config.yaml removes a case or form by setting it to null."""
-    if isinstance(config.get(section), dict) and isinstance(config[section].get(key), dict):
-        config[section][key] = {k: v for k, v in config[section][key].items() if v is not None}
+    if isinstance(config.get(section), dict) and isinstance(
+        config[section].get(key), dict
+    ):
+        config[section][key] = {
+            k: v for k, v in config[section][key].items() if v is not None
+        }
 
 
 _drop_nulls("optimisation", "cases")

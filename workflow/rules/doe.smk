@@ -7,20 +7,20 @@ rule doe_sample:
     output:
         samples=f"{RESULTS}/doe/samples.parquet",
         design=f"{RESULTS}/doe/design.json",
-    params:
-        n_samples=DOE["n_samples"],
-        seed=DOE["seed"],
-        iterations=DOE["iterations"],
-        ranges=DOE["ranges"],
-    resources:
-        mem_mb=500,
-        runtime=2,
     log:
         f"{RESULTS}/logs/doe_sample.log",
     benchmark:
         f"{RESULTS}/benchmarks/doe_sample.tsv"
     conda:
         ENV
+    resources:
+        mem_mb=500,
+        runtime=2,
+    params:
+        n_samples=DOE["n_samples"],
+        seed=DOE["seed"],
+        iterations=DOE["iterations"],
+        ranges=DOE["ranges"],
     script:
         "../scripts/doe_sample.py"
 
@@ -30,22 +30,22 @@ rule doe_chunk:
         samples=rules.doe_sample.output.samples,
     output:
         chunk=f"{RESULTS}/doe/chunks/chunk_{{chunk}}.parquet",
-    params:
-        model=MODEL,
-        criteria=CRITERIA,
-        chunks=DOE["chunks"],
-    wildcard_constraints:
-        chunk=r"\d+",
-    threads: 1
-    resources:
-        mem_mb=400,
-        runtime=2,
     log:
         f"{RESULTS}/logs/doe_chunk_{{chunk}}.log",
     benchmark:
         f"{RESULTS}/benchmarks/doe_chunk_{{chunk}}.tsv"
+    wildcard_constraints:
+        chunk=r"\d+",
     conda:
         ENV
+    threads: 1
+    resources:
+        mem_mb=400,
+        runtime=2,
+    params:
+        model=MODEL,
+        criteria=CRITERIA,
+        chunks=DOE["chunks"],
     script:
         "../scripts/doe_chunk.py"
 
@@ -56,14 +56,14 @@ rule doe:
         chunks=expand(f"{RESULTS}/doe/chunks/chunk_{{chunk}}.parquet", chunk=CHUNKS),
     output:
         responses=f"{RESULTS}/doe/responses.parquet",
-    resources:
-        mem_mb=300,
-        runtime=1,
     log:
         f"{RESULTS}/logs/doe.log",
     benchmark:
         f"{RESULTS}/benchmarks/doe.tsv"
     conda:
         ENV
+    resources:
+        mem_mb=300,
+        runtime=1,
     script:
         "../scripts/doe_gather.py"

@@ -7,19 +7,19 @@ GSA_CHUNKS = range(GSA["chunks"])
 rule gsa_sample:
     output:
         samples=f"{RESULTS}/gsa/samples.parquet",
-    params:
-        ranges=DOE["ranges"],
-        n_base=GSA["n_base"],
-        seed=GSA["seed"],
-    resources:
-        mem_mb=400,
-        runtime=2,
     log:
         f"{RESULTS}/logs/gsa_sample.log",
     benchmark:
         f"{RESULTS}/benchmarks/gsa_sample.tsv"
     conda:
         ENV
+    resources:
+        mem_mb=400,
+        runtime=2,
+    params:
+        ranges=DOE["ranges"],
+        n_base=GSA["n_base"],
+        seed=GSA["seed"],
     script:
         "../scripts/gsa_sample.py"
 
@@ -29,14 +29,14 @@ use rule doe_chunk as gsa_chunk with:
         samples=rules.gsa_sample.output.samples,
     output:
         chunk=f"{RESULTS}/gsa/chunks/chunk_{{chunk}}.parquet",
-    params:
-        model=MODEL,
-        criteria=CRITERIA,
-        chunks=GSA["chunks"],
     log:
         f"{RESULTS}/logs/gsa_chunk_{{chunk}}.log",
     benchmark:
         f"{RESULTS}/benchmarks/gsa_chunk_{{chunk}}.tsv"
+    params:
+        model=MODEL,
+        criteria=CRITERIA,
+        chunks=GSA["chunks"],
 
 
 use rule doe as gsa_gather with:
@@ -61,19 +61,24 @@ rule gsa:
         indices=f"{RESULTS}/gsa/indices.csv",
         agreement=f"{RESULTS}/gsa/agreement.csv",
         summary=f"{RESULTS}/gsa/summary.json",
-        figure=report(f"{RESULTS}/gsa/gsa.png", caption="../report/figure.rst", category="Sensitivity"),
-    params:
-        resamples=GSA["resamples"],
-        seed=GSA["seed"],
-        r2_trust=GSA["r2_trust"],
-    resources:
-        mem_mb=600,
-        runtime=3,
+        figure=report(
+            f"{RESULTS}/gsa/gsa.png",
+            caption="../report/figure.rst",
+            category="Sensitivity",
+        ),
     log:
         f"{RESULTS}/logs/gsa.log",
     benchmark:
         f"{RESULTS}/benchmarks/gsa.tsv"
     conda:
         ENV
+    resources:
+        mem_mb=600,
+        runtime=3,
+    params:
+        resamples=GSA["resamples"],
+        sobol_resamples=GSA["sobol_resamples"],
+        seed=GSA["seed"],
+        r2_trust=GSA["r2_trust"],
     script:
         "../scripts/gsa.py"

@@ -13,22 +13,22 @@ rule identify_form:
         residuals=f"{IDENT_DIR}/forms/{{form}}/residuals.csv",
         secondary=f"{IDENT_DIR}/forms/{{form}}/secondary.csv",
         history=f"{IDENT_DIR}/forms/{{form}}/history.parquet",
-    params:
-        form=lambda wc: IDENT["forms"][wc.form],
-        search=IDENT["search"],
-        tolerances=IDENT["tolerances"],
-    wildcard_constraints:
-        form="|".join(FORMS),
-    threads: workflow.cores
-    resources:
-        mem_mb=600,
-        runtime=5,
     log:
         f"{RESULTS}/logs/identify_form_{{form}}.log",
     benchmark:
         f"{RESULTS}/benchmarks/identify_form_{{form}}.tsv"
+    wildcard_constraints:
+        form="|".join(FORMS),
     conda:
         ENV
+    threads: workflow.cores
+    resources:
+        mem_mb=600,
+        runtime=5,
+    params:
+        form=lambda wc: IDENT["forms"][wc.form],
+        search=IDENT["search"],
+        tolerances=IDENT["tolerances"],
     script:
         "../scripts/identify_form.py"
 
@@ -43,24 +43,26 @@ rule identify_ensemble:
         designs=f"{IDENT_DIR}/ensemble/designs.csv",
         cases=f"{IDENT_DIR}/ensemble/cases.csv",
         conclusions=f"{IDENT_DIR}/ensemble/conclusions.csv",
-    params:
-        ensemble=IDENT["ensemble"],
-        cases=lambda wc: {c: plain(config["optimisation"]["cases"][c])
-                          for c in IDENT["ensemble"]["cases"]},
-        references=config["optimisation"]["references"],
-        penalty=config["optimisation"]["penalty"],
-        criteria=CRITERIA,
-        tolerances=IDENT["tolerances"],
-    threads: workflow.cores
-    resources:
-        mem_mb=600,
-        runtime=5,
     log:
         f"{RESULTS}/logs/identify_ensemble.log",
     benchmark:
         f"{RESULTS}/benchmarks/identify_ensemble.tsv"
     conda:
         ENV
+    threads: workflow.cores
+    resources:
+        mem_mb=600,
+        runtime=5,
+    params:
+        ensemble=IDENT["ensemble"],
+        cases=lambda wc: {
+            c: plain(config["optimisation"]["cases"][c])
+            for c in IDENT["ensemble"]["cases"]
+        },
+        references=config["optimisation"]["references"],
+        penalty=config["optimisation"]["penalty"],
+        criteria=CRITERIA,
+        tolerances=IDENT["tolerances"],
     script:
         "../scripts/identify_ensemble.py"
 
@@ -77,20 +79,24 @@ rule identify:
         residuals=f"{IDENT_DIR}/residuals.csv",
         study=f"{IDENT_DIR}/study_model.csv",
         summary=f"{IDENT_DIR}/summary.json",
-        trend=report(f"{IDENT_DIR}/table7_trend.png", caption="../report/figure.rst", category="Identification"),
-    params:
-        forms=FORMS,
-        model=MODEL,
-        tolerances=IDENT["tolerances"],
-    threads: workflow.cores
-    resources:
-        mem_mb=500,
-        runtime=2,
+        trend=report(
+            f"{IDENT_DIR}/table7_trend.png",
+            caption="../report/figure.rst",
+            category="Identification",
+        ),
     log:
         f"{RESULTS}/logs/identify.log",
     benchmark:
         f"{RESULTS}/benchmarks/identify.tsv"
     conda:
         ENV
+    threads: workflow.cores
+    resources:
+        mem_mb=500,
+        runtime=2,
+    params:
+        forms=FORMS,
+        model=MODEL,
+        tolerances=IDENT["tolerances"],
     script:
         "../scripts/identify.py"

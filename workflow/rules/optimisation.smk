@@ -13,23 +13,23 @@ rule optimise:
         history=f"{RESULTS}/optimisation/{{case}}/history.parquet",
         optimum=f"{RESULTS}/optimisation/{{case}}/optimum.json",
         table=f"{RESULTS}/optimisation/{{case}}/table.csv",
+    log:
+        f"{RESULTS}/logs/optimise_{{case}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/optimise_{{case}}.tsv"
+    wildcard_constraints:
+        case="|".join(CASES),
+    conda:
+        ENV
+    threads: workflow.cores
+    resources:
+        mem_mb=600,
+        runtime=3,
     params:
         case=lambda wc: OPT["cases"][wc.case],
         settings=OPT_SETTINGS,
         model=MODEL,
         criteria=CRITERIA,
-    wildcard_constraints:
-        case="|".join(CASES),
-    threads: workflow.cores
-    resources:
-        mem_mb=600,
-        runtime=3,
-    log:
-        f"{RESULTS}/logs/optimise_{{case}}.log",
-    benchmark:
-        f"{RESULTS}/benchmarks/optimise_{{case}}.tsv"
-    conda:
-        ENV
     script:
         "../scripts/optimise.py"
 
@@ -42,19 +42,23 @@ rule optima:
     output:
         series=f"{RESULTS}/optimisation/series.parquet",
         tables=f"{RESULTS}/optimisation/tables4_6.csv",
-        figure=report(f"{RESULTS}/optimisation/fig8.png", caption="../report/figure.rst", category="Optimisation"),
-    params:
-        cases=CASES,
-        model=MODEL,
-    resources:
-        mem_mb=500,
-        runtime=1,
+        figure=report(
+            f"{RESULTS}/optimisation/fig8.png",
+            caption="../report/figure.rst",
+            category="Optimisation",
+        ),
     log:
         f"{RESULTS}/logs/optima.log",
     benchmark:
         f"{RESULTS}/benchmarks/optima.tsv"
     conda:
         ENV
+    resources:
+        mem_mb=500,
+        runtime=1,
+    params:
+        cases=CASES,
+        model=MODEL,
     script:
         "../scripts/optima.py"
 

@@ -16,6 +16,16 @@ rule nsga2:
         evaluations=f"{RESULTS}/pareto/evaluations.parquet",
         table7=f"{RESULTS}/pareto/table7.csv",
         hypervolume=f"{RESULTS}/pareto/hypervolume.csv",
+    log:
+        f"{RESULTS}/logs/nsga2.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/nsga2.tsv"
+    conda:
+        ENV
+    threads: workflow.cores
+    resources:
+        mem_mb=600,
+        runtime=6,
     params:
         nsga2=NSGA,
         references=OPT["references"],
@@ -23,16 +33,6 @@ rule nsga2:
         model=MODEL,
         criteria=CRITERIA,
         checkpoint=f"{RESULTS}/pareto/checkpoint.pkl",
-    threads: workflow.cores
-    resources:
-        mem_mb=600,
-        runtime=6,
-    log:
-        f"{RESULTS}/logs/nsga2.log",
-    benchmark:
-        f"{RESULTS}/benchmarks/nsga2.tsv"
-    conda:
-        ENV
     script:
         "../scripts/nsga2.py"
 
@@ -45,19 +45,23 @@ rule fig12:
         optima=expand(f"{RESULTS}/optimisation/{{case}}/optimum.json", case=CASES),
         baseline=BASELINE_CRITERIA,
     output:
-        figure=report(f"{RESULTS}/pareto/fig12.png", caption="../report/figure.rst", category="Optimisation"),
+        figure=report(
+            f"{RESULTS}/pareto/fig12.png",
+            caption="../report/figure.rst",
+            category="Optimisation",
+        ),
         hypervolume=f"{RESULTS}/pareto/hypervolume.png",
-    params:
-        cases=CASES,
-    resources:
-        mem_mb=400,
-        runtime=1,
     log:
         f"{RESULTS}/logs/fig12.log",
     benchmark:
         f"{RESULTS}/benchmarks/fig12.tsv"
     conda:
         ENV
+    resources:
+        mem_mb=400,
+        runtime=1,
+    params:
+        cases=CASES,
     script:
         "../scripts/fig12.py"
 

@@ -62,18 +62,22 @@ rule report:
         robust_picks=rules.robust.output.picks,
         robust_figure=rules.robust.output.figure,
     output:
-        html=report(f"{RESULTS}/report/report.html", caption="../report/report.rst", category="Report"),
-    params:
-        config=plain(config),
-        cases=CASES,
-    resources:
-        mem_mb=500,
-        runtime=1,
+        html=report(
+            f"{RESULTS}/report/report.html",
+            caption="../report/report.rst",
+            category="Report",
+        ),
     log:
         f"{RESULTS}/logs/report.log",
     benchmark:
         f"{RESULTS}/benchmarks/report.tsv"
     conda:
         ENV
+    resources:
+        mem_mb=500,
+        runtime=1,
+    params:
+        config=plain(config),
+        cases=CASES,
     script:
         "../scripts/report.py"

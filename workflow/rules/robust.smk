@@ -13,7 +13,21 @@ rule robust:
         hypervolume=f"{RESULTS}/robust/hypervolume.csv",
         nominal=f"{RESULTS}/robust/nominal_on_conditions.parquet",
         picks=f"{RESULTS}/robust/picks.csv",
-        figure=report(f"{RESULTS}/robust/robust.png", caption="../report/figure.rst", category="Robust design"),
+        figure=report(
+            f"{RESULTS}/robust/robust.png",
+            caption="../report/figure.rst",
+            category="Robust design",
+        ),
+    log:
+        f"{RESULTS}/logs/robust.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/robust.tsv"
+    conda:
+        ENV
+    threads: workflow.cores
+    resources:
+        mem_mb=800,
+        runtime=10,
     params:
         robust=ROBUST,
         variables=NSGA["variables"],
@@ -24,15 +38,5 @@ rule robust:
         model=MODEL,
         criteria=CRITERIA,
         checkpoint=f"{RESULTS}/robust/checkpoint.pkl",
-    threads: workflow.cores
-    resources:
-        mem_mb=800,
-        runtime=10,
-    log:
-        f"{RESULTS}/logs/robust.log",
-    benchmark:
-        f"{RESULTS}/benchmarks/robust.tsv"
-    conda:
-        ENV
     script:
         "../scripts/robust.py"

@@ -10,17 +10,21 @@ rule sensitivity:
         long=f"{RESULTS}/sensitivity/contributions_long.csv",
         fits=f"{RESULTS}/sensitivity/fits.csv",
         summary=f"{RESULTS}/sensitivity/summary.json",
-        figure=report(f"{RESULTS}/sensitivity/pareto_of_effects.png", caption="../report/figure.rst", category="Sensitivity"),
-    params:
-        settings=plain(config["sensitivity"]),  # the ranges travel in responses.parquet
-    resources:
-        mem_mb=500,
-        runtime=2,
+        figure=report(
+            f"{RESULTS}/sensitivity/pareto_of_effects.png",
+            caption="../report/figure.rst",
+            category="Sensitivity",
+        ),
     log:
         f"{RESULTS}/logs/sensitivity.log",
     benchmark:
         f"{RESULTS}/benchmarks/sensitivity.tsv"
     conda:
         ENV
+    resources:
+        mem_mb=500,
+        runtime=2,
+    params:
+        settings=plain(config["sensitivity"]),  # the ranges travel in responses.parquet
     script:
         "../scripts/sensitivity.py"

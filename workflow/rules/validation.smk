@@ -5,19 +5,27 @@ rule validation:
         series=f"{RESULTS}/validation/baseline.parquet",
         table2=f"{RESULTS}/validation/table2.csv",
         criteria=f"{RESULTS}/validation/criteria.json",
-        fig4=report(f"{RESULTS}/validation/fig4.png", caption="../report/figure.rst", category="Validation"),
-        fig6=report(f"{RESULTS}/validation/fig6.png", caption="../report/figure.rst", category="Validation"),
-    params:
-        model=MODEL,
-        criteria=CRITERIA,
-    resources:
-        mem_mb=500,
-        runtime=2,
+        fig4=report(
+            f"{RESULTS}/validation/fig4.png",
+            caption="../report/figure.rst",
+            category="Validation",
+        ),
+        fig6=report(
+            f"{RESULTS}/validation/fig6.png",
+            caption="../report/figure.rst",
+            category="Validation",
+        ),
     log:
         f"{RESULTS}/logs/validation.log",
     benchmark:
         f"{RESULTS}/benchmarks/validation.tsv"
     conda:
         ENV
+    resources:
+        mem_mb=500,
+        runtime=2,
+    params:
+        model=MODEL,
+        criteria=CRITERIA,
     script:
         "../scripts/validation.py"

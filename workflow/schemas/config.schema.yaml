@@ -149,8 +149,9 @@ properties:
       chunks: {type: integer, minimum: 1}
       seed: {type: integer, minimum: 0}
       resamples: {type: integer, minimum: 1}
+      sobol_resamples: {type: integer, minimum: 1}
       r2_trust: {type: number, minimum: 0, maximum: 1}
-    required: [n_base, chunks, seed, resamples, r2_trust]
+    required: [n_base, chunks, seed, resamples, sobol_resamples, r2_trust]
     additionalProperties: false
   optimisation:
     type: object

@@ -14,7 +14,7 @@ bounds = Bounds.from_dict(doe.attrs["ranges"])
 sob = read_parquet(sm.input.sobol)
 idx_doe = sample_indices(doe, bounds, resamples=sm.params.resamples, seed=sm.params.seed)
 idx_sob, info = sobol_indices(sob, Bounds.from_dict(sob.attrs["ranges"]),
-                              resamples=sm.params.resamples, seed=sm.params.seed)
+                              resamples=sm.params.sobol_resamples, seed=sm.params.seed)
 indices = pd.concat([idx_doe, idx_sob], ignore_index=True)
 contrib = pd.read_csv(sm.input.contributions, index_col="parameter")
 fits = pd.read_csv(sm.input.fits)

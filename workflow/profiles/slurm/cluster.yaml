@@ -2,3 +2,5 @@
 # more, smaller DOE jobs spread over nodes.
 doe:
   chunks: 25
+gsa:
+  chunks: 16

@@ -20,20 +20,26 @@ default-resources:
 set-threads:
   identify_form: 8
   identify_ensemble: 8
+  identify: 4
   doe_chunk: 4
+  gsa_chunk: 4
   optimise: 8
   nsga2: 16
+  robust: 16
   robustness: 8
-# measured locally (results/benchmarks): peak RSS 175-433 MB per job, the longest job NSGA-II
-# at 82 s on 2 cores; each extra worker thread adds a ~15 MB simulation buffer
+# from the local benchmarks (results/benchmarks): peak RSS 150-450 MB per job; the longest jobs
+# NSGA-II (53 s on 2 cores), robust (44 s) and the identification's ensemble (41 s)
 set-resources:
   identify_form:
     mem_mb: 1000
     runtime: 10
   identify_ensemble:
     mem_mb: 1000
-    runtime: 10
+    runtime: 15
   doe_chunk:
+    mem_mb: 500
+    runtime: 5
+  gsa_chunk:
     mem_mb: 500
     runtime: 5
   optimise:
@@ -42,6 +48,9 @@ set-resources:
   nsga2:
     mem_mb: 1500
     runtime: 15
+  robust:
+    mem_mb: 1500
+    runtime: 20
   robustness:
     mem_mb: 1000
     runtime: 10
