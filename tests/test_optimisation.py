@@ -48,19 +48,18 @@ def test_penalty_is_lambda_ratio_when_feasible(refs):
 
 def test_optimise_finds_a_feasible_improvement(refs):
     pr = Problem({"K_p": [10.0, 2000.0], "K_I": [0.0, 3000.0], "K_D": [0.0, 30.0]}, MODEL, refs)
-    res = optimise(pr, {"K_p": 105.0, "K_I": 2000.0, "K_D": 1.0},
-                   pattern={"max_evaluations": 80, "initial_step": 0.25},
-                   nelder_mead={"max_evaluations": 20})
+    # the project's procedure: the baseline plus screened, spread-out starts
+    kw = dict(pattern={"max_evaluations": 60, "initial_step": 0.25},
+              nelder_mead={"max_evaluations": 20}, starts=3, screen=30, seed=11)
+    res = optimise(pr, {"K_p": 105.0, "K_I": 2000.0, "K_D": 1.0}, **kw)
     assert res.feasible
     assert res.criteria["lambda_max"] < refs["lambda_max0"]
-    assert set(res.history["stage"]) == {"pattern_search", "nelder_mead"}
+    assert set(res.history["stage"]) == {"screening", "pattern_search", "nelder_mead"}
     best = res.history[res.history["feasible"]]["lambda_max"].min()
     assert res.criteria["lambda_max"] == best
     # the same settings give the same result
     pr2 = Problem(pr.variables, MODEL, refs)
-    res2 = optimise(pr2, {"K_p": 105.0, "K_I": 2000.0, "K_D": 1.0},
-                    pattern={"max_evaluations": 80, "initial_step": 0.25},
-                    nelder_mead={"max_evaluations": 20})
+    res2 = optimise(pr2, {"K_p": 105.0, "K_I": 2000.0, "K_D": 1.0}, **kw)
     assert res2.variables == res.variables
 
 

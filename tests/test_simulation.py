@@ -57,7 +57,7 @@ def test_step_halving_changes_xf_and_lambda_max_little(runway, sink, integrator)
     base = {**MODEL, "runway": runway, "sink_speed": sink, "integrator": integrator}
     a = gw.criteria(gw.simulate(base))
     b = gw.criteria(gw.simulate({**base, "dt": 5.0e-4, "slip_step_factor": 1.25,
-                                 "etd_step_factor": 10.0}))
+                                 "etd_step_factor": 2.5}))
     assert a["status"] == "ok" and b["status"] == "ok"
     for k in ("x_f", "lambda_max"):
         d = abs(a[k] / b[k] - 1)

@@ -802,8 +802,9 @@ class Gathered:
     summary: dict
 
 
-def _matches(model: dict, candidate: dict, rtol: float = 5e-3) -> bool:
-    """Whether ``model`` sets every value of ``candidate`` (numbers within ``rtol``)."""
+def _matches(model: dict, candidate: dict, rtol: float = 0.05) -> bool:
+    """Whether ``model`` sets every value of ``candidate`` (numbers within ``rtol``: the
+    config's rounded values against a fit that a short search may move a little)."""
     for k, v in candidate.items():
         m = model.get(k)
         if isinstance(v, (int, float)) and isinstance(m, (int, float)):

@@ -88,8 +88,29 @@ def references_from(source: str, baseline: dict, reference: Reference = PAPER) -
     return ref
 
 
+class Variables:
+    """Decision variables ``variables = {name: [low, high]}`` and their unit-cube mapping
+    (shared by :class:`Problem` and :class:`gearwalk.robust.RobustProblem`)."""
+
+    variables: dict
+
+    @property
+    def bounds(self) -> Bounds:
+        return Bounds.from_dict(self.variables)
+
+    @property
+    def names(self):
+        return list(self.variables)
+
+    def to_physical(self, U):
+        return self.bounds.from_unit(U)
+
+    def to_unit(self, x: dict):
+        return self.bounds.unit_of(x)
+
+
 @dataclass
-class Problem:
+class Problem(Variables):
     """Variables with bounds, the baseline model, references and criteria settings."""
 
     variables: dict
@@ -116,20 +137,6 @@ class Problem:
     def evaluate(self, U, stage: str) -> pd.DataFrame:
         """Simulate unit-cube points and record them (:func:`evaluate`)."""
         return evaluate(self, U, stage)
-
-    @property
-    def bounds(self) -> Bounds:
-        return Bounds.from_dict(self.variables)
-
-    @property
-    def names(self):
-        return list(self.variables)
-
-    def to_physical(self, U):
-        return self.bounds.from_unit(U)
-
-    def to_unit(self, x: dict):
-        return self.bounds.unit_of(x)
 
 
 def problem_from_case(case: dict, model: dict, references: dict, settings=None,

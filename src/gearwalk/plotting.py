@@ -115,7 +115,8 @@ def fig6(df, path, t_brake=1.0, settings=None):
         keep = f <= 40.0
         m = a.pcolormesh(t, f[keep], A[:, keep].T, shading="nearest", cmap="viridis")
         fig.colorbar(m, ax=a, label=f"amplitude [{unit}]")
-        a.set_title(f"{lab} STFT (512 Hamming, 256 overlap, mean removed)", fontsize=9)
+        a.set_title(f"{lab} STFT ({int(s['window'])} Hamming, {int(s['overlap'])} overlap, "
+                    "mean removed)", fontsize=9)
         a.set_xlabel("t [s]")
         a.set_ylabel("f [Hz]")
     for a, (t0, t1) in zip(ax[1], [(1.5, 2.5), (8.0, 9.0)]):
@@ -139,7 +140,7 @@ def fig6(df, path, t_brake=1.0, settings=None):
     _save(fig, path)
 
 
-def pareto_of_effects(res, path):
+def pareto_of_effects(res, path, confidence: float = 0.95):
     """Pareto-of-effects bars per response (ours with bootstrap CIs, the paper's as dots).
 
     Parameters
@@ -160,7 +161,7 @@ def pareto_of_effects(res, path):
         lo = (order - res.ci_low.loc[order.index, col]).clip(lower=0)
         hi = (res.ci_high.loc[order.index, col] - order).clip(lower=0)
         ax.barh(y, order.values, xerr=[lo.values, hi.values], color="tab:blue", alpha=0.8,
-                label="this model (95 % CI)" if col == cols[0] else None)
+                label=f"this model ({100 * confidence:g} % CI)" if col == cols[0] else None)
         if col in paper.columns:
             pv = paper.reindex(order.index)[col]
             ax.plot(pv.values, y, "o", color="tab:red", label="paper" if col == cols[0] else None)

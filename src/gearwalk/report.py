@@ -308,10 +308,10 @@ def differences(d: dict, reference: Reference = PAPER) -> list[str]:
                   and best["at_bound"] else "."))
     out.append(f"The paper's statements on amplitudes and feasibility (Sections 3.3, 5.1.4; "
                f"not fitted) are met {sm.get('n_secondary_met')} of {sm.get('n_secondary')} "
-               f"times (worst: {sm.get('secondary_worst')}): the identified loop hunts at "
-               "8-10 Hz through the play hysteresis of Eq. 12 with the slip target beyond the "
-               "friction peak, where the paper's optima were smooth; without the hysteresis "
-               "(the diagnostic form no_hysteresis) most of them hold.")
+               f"times (worst: {sm.get('secondary_worst')}): the identified slip loop hunts "
+               "(Figs. 4 and 6) through the play hysteresis of Eq. 12, with the slip target "
+               "beyond the friction peak, where the paper's optima were smooth; without the "
+               "hysteresis (the diagnostic form no_hysteresis) most of them hold.")
     base = d["baseline"]
     if reference.references:
         r = reference.references

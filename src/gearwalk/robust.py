@@ -24,8 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from .bounds import Bounds
-from .optimisation import FAILED, constraint_limit
+from .optimisation import FAILED, Variables, constraint_limit
 from .pareto import NSGA2_CONSTRAINTS
 from .simulation import simulate_batch
 
@@ -79,7 +78,7 @@ def on_conditions(designs: list, conditions, model: dict, settings=None, threads
 
 
 @dataclass
-class RobustProblem:
+class RobustProblem(Variables):
     """NSGA-II's problem over all conditions (see the module docstring).
 
     Attributes
@@ -116,20 +115,6 @@ class RobustProblem:
     records: list = field(default_factory=list)
 
     objectives = ("worst_lambda_max", "x_f_nominal")
-
-    @property
-    def bounds(self) -> Bounds:
-        return Bounds.from_dict(self.variables)
-
-    @property
-    def names(self):
-        return list(self.variables)
-
-    def to_physical(self, U):
-        return self.bounds.from_unit(U)
-
-    def to_unit(self, x: dict):
-        return self.bounds.unit_of(x)
 
     @property
     def objective_scale(self) -> tuple:

@@ -28,4 +28,4 @@ long.index.names = ["parameter", "response"]
 write_csv(long.reset_index(), sm.output.long, index=False, float_format="%.3f")
 write_csv(res.fits, sm.output.fits, index=False, float_format="%.5g")
 write_json(summary, sm.output.summary)
-pareto_of_effects(res, sm.output.figure)
+pareto_of_effects(res, sm.output.figure, s["confidence"])
