@@ -26,11 +26,11 @@ model:
   # Not published; fitted by `identify` (results/identification/forms/identified/result.json),
   # rounded to 4 digits:
   P_m: 10.5         # MPa, on its lower bound (> 10 MPa, the DOE's largest P_x, so that k1 < k2)
-  tau_valve: 0.044  # s, servo-valve lag
-  N_d: 2077.0       # rad/s, derivative filter pole
-  I_min: -14.84     # MPa, integrator limits
-  I_max: 100.2
-  b_scale: 0.02974  # Eq. 20's pole acts as b_scale*b: b = 64 -> 1.9 rad/s, slip rising over 1-2.5 s (Section 5.1.4)
+  tau_valve: 0.04388 # s, servo-valve lag
+  N_d: 1230.0       # rad/s, derivative filter pole (weakly determined: 1000-2100 fit about equally)
+  I_min: -20.0      # MPa, integrator limits; I_min on its lower bound
+  I_max: 100.7
+  b_scale: 0.03097  # Eq. 20's pole acts as b_scale*b: b = 64 -> 2.0 rad/s, slip rising over 1-2.5 s (Section 5.1.4)
   # Not published, fixed (not fitted):
   M_sm: 25100.0     # N*m, Table 2's maximum torque, the same in both of the paper's models
   J1: 18.25         # kg*m^2, m1 (2 l0)^2 / 12 (slender rod)
@@ -98,8 +98,8 @@ identification:
       options: {controller_start: touchdown, sigma_m: 0.15}
       free: {P_m: [10.5, 30.0], tau_valve: [0.0, 0.1], N_d: [10.0, 3000.0],
              I_min: [-20.0, 0.0], I_max: [10.0, 300.0], b_scale: [0.01, 1.0]}
-      start: {P_m: 10.5, tau_valve: 0.044, N_d: 2077.0, I_min: -14.84, I_max: 100.2,
-              b_scale: 0.02974}   # the values in model: above (a warm start)
+      start: {P_m: 10.5, tau_valve: 0.04388, N_d: 1230.0, I_min: -20.0, I_max: 100.7,
+              b_scale: 0.03097}   # the values in model: above (a warm start)
     no_hysteresis:
       description: "diagnostic: identified without the play hysteresis of Eq. 12, fitted to the secondary statements too"
       options: {controller_start: touchdown, sigma_m: 0.15, brake_hysteresis: none}
