@@ -127,7 +127,7 @@ def accuracy():
             base = {**MODEL, "runway": rw, "sink_speed": sink}
             a = gw.criteria(gw.simulate(base))
             b = gw.criteria(gw.simulate({**base, "dt": 5.0e-4, "slip_step_factor": 1.25,
-                                         "etd_step_factor": 2.5}))
+                                         "etd_step_factor": 10.0}))
             cs = [gw.criteria(gw.simulate({**base, "v_0": base.get("v_0", 77.0) + d}))
                   for d in (0, 2e-6, 1e-5, 1e-4)]
             xs = [c["x_f"] for c in cs]

@@ -57,7 +57,7 @@ def test_step_halving_changes_xf_and_lambda_max_little(runway, sink, integrator)
     base = {**MODEL, "runway": runway, "sink_speed": sink, "integrator": integrator}
     a = gw.criteria(gw.simulate(base))
     b = gw.criteria(gw.simulate({**base, "dt": 5.0e-4, "slip_step_factor": 1.25,
-                                 "etd_step_factor": 2.5}))
+                                 "etd_step_factor": 10.0}))
     assert a["status"] == "ok" and b["status"] == "ok"
     for k in ("x_f", "lambda_max"):
         d = abs(a[k] / b[k] - 1)
@@ -205,3 +205,18 @@ def test_fresh_compile_and_cached_code_give_identical_results(tmp_path):
     assert out[0] == out[1]
     here = gw.criteria(gw.simulate())
     assert repr(here["x_f"]) == out[0].split()[0]
+
+
+def test_published_designs_match_a_fine_reference():
+    # the 13 published designs on the study model against the classical RK4 at a quarter of
+    # the step: the exponential integrator (default) stays within the bench's 0.2 % on
+    # lambda_max and x_f (README, "Accuracy and speed")
+    from gearwalk.identification import published_designs
+
+    designs = [d["overrides"] for d in published_designs()]
+    ref = gw.simulate_batch(designs, base={**MODEL, "integrator": "rk4", "dt": 2.5e-4,
+                                           "slip_step_factor": 0.625})
+    got = gw.simulate_batch(designs, base=MODEL)
+    assert (got["status"] == "ok").all()
+    for k, tol in (("lambda_max", 2e-3), ("x_f", 2e-3)):
+        assert np.max(np.abs(got[k] / ref[k] - 1)) < tol, k

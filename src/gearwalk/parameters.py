@@ -166,7 +166,9 @@ PARAMETERS: dict[str, Spec] = {
                        "(ETDRK4); 'rk4': classical RK4 (the first study's)", kind="choice",
                        choices=("etd4", "rk4")),
     "slip_step_factor": _pos(2.5, "-", "rk4 step limit h <= factor / (tyre-spin rate bound)"),
-    "etd_step_factor": _pos(5.0, "-", "etd4 step limit h <= factor / (tyre-spin rate bound)"),
+    "etd_step_factor": _pos(20.0, "-", "etd4 step limit h <= factor / (tyre-spin rate bound)"),
+    "etd_fine_speed": _nonneg(8.0, "m/s", "etd4 below this wheel speed: the rk4 step limit "
+                              "(slip_step_factor)"),
     "kinetic_energy": Spec("paper", "-", "'paper': T of Eq. A.2 as printed; "
                            "'consistent': strut l^2 terms counted once",
                            kind="choice", choices=("paper", "consistent")),

@@ -91,8 +91,8 @@ I_SIGM, I_B, I_TAU, I_ND, I_AW = (INDEX[k] for k in ("sigma_m", "b", "tau_valve"
                                                      "anti_windup"))
 I_V0, I_SINK, I_TB, I_VSTOP, I_TMAX = (INDEX[k] for k in ("v_0", "sink_speed", "t_brake",
                                                           "v_stop", "t_max"))
-I_DT, I_DTC, I_SSF, I_ESF = (INDEX[k] for k in ("dt", "dt_ctrl", "slip_step_factor",
-                                                 "etd_step_factor"))
+I_DT, I_DTC, I_SSF, I_ESF, I_EFS = (INDEX[k] for k in ("dt", "dt_ctrl", "slip_step_factor",
+                                                        "etd_step_factor", "etd_fine_speed"))
 I_CSTART, I_SHAPE, I_BSC, I_GAIN, I_DMEAS = (INDEX[k] for k in (
     "controller_start", "target_shape", "b_scale", "gain_scale", "derivative"))
 I_KAW, I_IMIN, I_IMAX, I_DELAY, I_RUP, I_RDN = (INDEX[k] for k in (
@@ -169,7 +169,9 @@ def _etd4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab):
     by the RK4 stages. The eleven other components take the classical RK4 step
     (ETDRK4's limit at ``L = 0``). The update is exact for the linearised mode
     whatever ``h L``, so the step is no longer bound by the stiff ``1/x_w'``
-    rate of the friction slope.
+    rate of the friction slope. (Below ``etd_fine_speed`` the run still takes the
+    classical RK4's step limit: in the last metres of the stop the stick-slip cycles,
+    which can set ``lambda_max``, need the small steps for accuracy, not for stability.)
     """
     L = derivatives(y, p, M_b, k1, tab, True)
     c_half, e_half, w1, w23, w4 = _etd_weights(h * L)
@@ -372,7 +374,10 @@ def run_packed(p, rec):
             break
         # integrate over [t, t + dtc] with M_b held
         rate = slip_rate_bound(F_z, R_g, v_w, p)
-        h_lim = min(p[I_DT], step_factor / rate) if rate > 0.0 else p[I_DT]
+        # the exponential step's limit; below etd_fine_speed, the classical RK4's (the
+        # last metres of the stop, where the stick-slip cycles need the small steps)
+        factor = step_factor if (not etd or v_w > p[I_EFS]) else p[I_SSF]
+        h_lim = min(p[I_DT], factor / rate) if rate > 0.0 else p[I_DT]
         n_sub = int(math.ceil(dtc / h_lim - 1e-9))
         n_sub = min(max(n_sub, 1), MAX_SUBSTEPS)
         h = dtc / n_sub
