@@ -253,7 +253,7 @@ def test_report_renders_in_a_real_browser(study):
     m = re.search(r'id="pareto-plot"[^>]*data-rendered="(\d+)"', dom)
     assert m and int(m.group(1)) == dom.count('class="pt ours"') + dom.count('class="pt paper"')
     assert dom.count('class="pt paper"') == 9
-    shot = ROOT / "results" / "report" / "screenshot.png"
+    shot = ROOT / "results" / "report" / "browser_test_screenshot.png"  # of the test study
     shot.parent.mkdir(parents=True, exist_ok=True)
     subprocess.run([chromium, *flags, "--window-size=1400,1600", f"--screenshot={shot}", page],
                    capture_output=True, timeout=120, check=True)

@@ -416,11 +416,14 @@ def robust_figure(front, nominal, picks, conditions, nominal_condition, path):
     nom = condition_name(*nominal_condition)
     fig, ax = plt.subplots(1, 3, figsize=(17, 5))
     a = ax[0]
-    f = front.sort_values("x_f_nominal")
-    a.plot(f["x_f_nominal"], f["worst_lambda_max"], "o-", ms=4, label=f"robust front ({len(f)})")
-    n = nominal.sort_values(f"x_f@{nom}")
-    a.plot(n[f"x_f@{nom}"], n["worst_lambda_max"], "s", ms=4, alpha=0.7,
-           label=f"nominal front ({len(n)}) on all conditions")
+    if len(front):
+        f = front.sort_values("x_f_nominal")
+        a.plot(f["x_f_nominal"], f["worst_lambda_max"], "o-", ms=4,
+               label=f"robust front ({len(f)})")
+    if len(nominal):
+        n = nominal.sort_values(f"x_f@{nom}")
+        a.plot(n[f"x_f@{nom}"], n["worst_lambda_max"], "s", ms=4, alpha=0.7,
+               label=f"nominal front ({len(n)}) on all conditions")
     for d, m in (("baseline", "*"), ("nominal pick", "D"), ("robust pick", "P")):
         g = picks[picks["design"] == d]
         if len(g):

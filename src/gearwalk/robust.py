@@ -59,6 +59,10 @@ def on_conditions(designs: list, conditions, model: dict, settings=None, threads
         per condition, ``n_ok`` and ``worst_lambda_max``.
     """
     base = {**model, **({"t_max": t_max} if t_max else {})}
+    if not designs:
+        cols = [f"{c}@{condition_name(rw, v)}" for rw, v in conditions
+                for c in (*CRITERIA_WIDE, "status")]
+        return pd.DataFrame(columns=[*cols, "n_ok", "worst_lambda_max"])
     runs = [{**d, "runway": rw, "sink_speed": float(v)} for d in designs for rw, v in conditions]
     df = simulate_batch(runs, base=base, settings=settings, threads=threads)
     k = len(conditions)
