@@ -87,6 +87,16 @@ def check_constraints(key: str, constraints) -> None:
                           "one limit per criterion")
 
 
+def check_start(key: str, start: dict, ranges: dict, what: str) -> None:
+    """Start values name parameters of ``ranges`` (``what`` they are) and lie in their range."""
+    for k, v in start.items():
+        if k not in ranges:
+            raise ConfigError(f"{key}.start.{k}: not {what}; allowed: " + ", ".join(ranges))
+        lo, hi = ranges[k]
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not lo <= v <= hi:
+            raise ConfigError(f"{key}.start.{k}: value {v!r} is outside its range [{lo}, {hi}]")
+
+
 def check_case(key: str, spec: dict, model: dict) -> None:
     """An optimisation case: its variables' ranges, objective, constraints, and start values
     known, inside and given."""
@@ -100,13 +110,7 @@ def check_case(key: str, spec: dict, model: dict) -> None:
     check_constraints(key, spec.get("constraints"))
     base = resolve(model)
     start = spec.get("start") or {}
-    for k, v in start.items():
-        if k not in spec["variables"]:
-            raise ConfigError(f"{key}.start.{k}: not a variable of the case; allowed: "
-                              + ", ".join(spec["variables"]))
-        lo, hi = spec["variables"][k]
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not lo <= v <= hi:
-            raise ConfigError(f"{key}.start.{k}: value {v!r} is outside its range [{lo}, {hi}]")
+    check_start(key, start, spec["variables"], "a variable of the case")
     for k in spec["variables"]:
         if k not in start:
             v = base[k]
@@ -138,15 +142,9 @@ def check_identification(ident: dict, config: dict) -> None:
             raise ConfigError(f"{key}: {', '.join(overlap)} both fixed in options and free; "
                               "allowed: each parameter in one of the two")
         check_ranges(f"{key}.free", spec["free"], options)
-        for k, v in (spec.get("start") or {}).items():
-            if k not in spec["free"]:
-                raise ConfigError(f"{key}.start.{k}: not a free parameter of the form; allowed: "
-                                  + ", ".join(spec["free"]))
-            lo, hi = spec["free"][k]
-            if not (isinstance(v, (int, float)) and lo <= v <= hi):
-                raise ConfigError(f"{key}.start.{k}: value {v!r} is outside its range "
-                                  f"[{lo}, {hi}]")
-        missing = sorted(set(spec.get("start") or {}) ^ set(spec["free"])) if spec.get("start") else []
+        start = spec.get("start") or {}
+        check_start(key, start, spec["free"], "a free parameter of the form")
+        missing = sorted(set(spec["free"]) - set(start)) if start else []
         if missing:
             raise ConfigError(f"{key}.start: needs a value for every free parameter; missing "
                               + ", ".join(missing))
@@ -157,8 +155,9 @@ def check_identification(ident: dict, config: dict) -> None:
                               f"case; allowed: {', '.join(cases)}")
 
 
-def _without_nulls(config: dict) -> dict:
-    """The config with cases and forms set to null (removed by an overlay) left out."""
+def without_removed(config: dict) -> dict:
+    """The config with cases and forms set to null (removed by an overlay) left out
+    (a copy; the workflow applies it to its ``config`` before any rule reads it)."""
     import copy
 
     config = copy.deepcopy(config)
@@ -178,7 +177,7 @@ def check_config(config: dict) -> None:
     value; NSGA-II's ``t_max`` beyond brake onset; runways and sink speeds valid; the
     figure design one of the designs; the identification's forms and ensemble.
     """
-    config = _without_nulls(config)
+    config = without_removed(config)
     if config.get("optimisation") is not None and not config["optimisation"].get("cases"):
         raise ConfigError("optimisation.cases: every case was removed; allowed: at least one")
     model = config.get("model", {})

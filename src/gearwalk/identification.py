@@ -283,9 +283,7 @@ def score(res: pd.DataFrame, tolerances=None, subset=None, secondary=None,
                                        f"{secondary['quantity'].iloc[j]} "
                                        f"{secondary['excess_pct'].iloc[j]:+.0f} %"})
         if weight > 0.0 and not failed:
-            n_primary = len(z) + (1 if subset != "table2" else 0)
-            if subset == "table2":
-                n_primary = len(TABLE2_QUANTITIES)
+            n_primary = len(TABLE2_QUANTITIES) if subset == "table2" else len(z) + 1
             out["J"] = J + weight * float(np.sum(zs ** 2)) / n_primary
     return out
 
@@ -487,11 +485,8 @@ def _levenberg_marquardt(ev: _Evaluator, u0, max_iterations=20, fd_step=0.01, to
         # forward differences away from the nearer bound
         H = np.where(u + fd_step <= 1.0, fd_step, -fd_step)
         P = u[None, :] + np.diag(H)
-        Jp, zp, sp = ev(P, f"{phase} jacobian")
-        if np.any(Jp >= FAILED_J):
-            ok = Jp < FAILED_J
-        else:
-            ok = np.ones(n, bool)
+        Jp, zp, _ = ev(P, f"{phase} jacobian")
+        ok = Jp < FAILED_J  # a failed perturbed run leaves its column of the Jacobian zero
         R = np.array(zp)
         G = np.zeros((len(r), n))
         G[:, ok] = ((R[ok] - r[None, :]) / H[ok][:, None]).T
@@ -507,7 +502,7 @@ def _levenberg_marquardt(ev: _Evaluator, u0, max_iterations=20, fd_step=0.01, to
             trials.append((m, np.clip(u + step, 0.0, 1.0)))
         if not trials:
             break
-        Jt, zt, st = ev(np.array([t[1] for t in trials]), phase)
+        Jt, zt, _ = ev(np.array([t[1] for t in trials]), phase)
         k = int(np.argmin(Jt))
         if Jt[k] < J - tol * max(J, 1e-12):
             du = np.max(np.abs(trials[k][1] - u))
@@ -568,13 +563,13 @@ def identify(form: Form, screen: int = 200, starts: int = 3, spread: float = 0.2
             points.append(U[i])
     bar = Progress(len(points) * max_iterations, f"identify {form.name}")
     for k, u0 in enumerate(points):
-        bar.update((k * max_iterations))
+        bar.update(k * max_iterations)
         u, Jk = _levenberg_marquardt(ev, u0, max_iterations, fd_step, phase=f"refine {k + 1}",
                                      bar=bar)
         log.info("form %s: refinement %d/%d ends at J %.4f", form.name, k + 1, len(points), Jk)
     bar.update(len(points) * max_iterations)
     bar.close()
-    J_best, u_best, s_best, t_best, sec_best = ev.best
+    _, u_best, s_best, t_best, sec_best = ev.best
     values = form.free.values_of(u_best)
     hist = ev.history
     return FormResult(form, values, s_best, t_best, sec_best, hist, len(hist))

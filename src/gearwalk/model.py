@@ -123,16 +123,24 @@ def prepare(p):
 
 
 @njit(cache=True)
-def mu_interp(sigma, w, p):
-    """``mu(sigma)`` from the table in :func:`prepare` (exact formula outside it)."""
+def _table_node(sigma):
+    """``(j, t)``: the slot in the work array of the table node below ``sigma`` and the
+    fraction ``t`` of the interval; ``j = -1`` outside the table."""
     u = (sigma - MU_LO) * (1.0 / MU_H)
     if u < 0.0 or u >= MU_N - 1:
-        return mu(sigma, p[I_MUD], p[I_MUC], p[I_MUB])
+        return -1, 0.0
     i = int(u)
-    t = u - i
+    return W_TAB + 2 * i, u - i
+
+
+@njit(cache=True)
+def mu_interp(sigma, w, p):
+    """``mu(sigma)`` from the table in :func:`prepare` (exact formula outside it)."""
+    j, t = _table_node(sigma)
+    if j < 0:
+        return mu(sigma, p[I_MUD], p[I_MUC], p[I_MUB])
     t2 = t * t
     t3 = t2 * t
-    j = W_TAB + 2 * i
     return ((2.0 * t3 - 3.0 * t2 + 1.0) * w[j] + (t3 - 2.0 * t2 + t) * MU_H * w[j + 1]
             + (-2.0 * t3 + 3.0 * t2) * w[j + 2] + (t3 - t2) * MU_H * w[j + 3])
 
@@ -275,12 +283,9 @@ def derivatives(y, p, M_b, out, w, want_rate=False):
 @njit(cache=True)
 def mu_slope_interp(sigma, w, p):
     """``dmu/dsigma`` from the table of :func:`prepare` (linear between the nodes' exact slopes)."""
-    u = (sigma - MU_LO) * (1.0 / MU_H)
-    if u < 0.0 or u >= MU_N - 1:
+    j, t = _table_node(sigma)
+    if j < 0:
         return dmu_dsigma(sigma, p[I_MUD], p[I_MUC], p[I_MUB])
-    i = int(u)
-    t = u - i
-    j = W_TAB + 2 * i
     return (1.0 - t) * w[j + 1] + t * w[j + 3]
 
 

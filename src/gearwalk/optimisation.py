@@ -47,7 +47,7 @@ log = logging.getLogger(__name__)
 
 __all__ = ["Problem", "references_from", "evaluate", "pattern_search", "optimise",
            "OptimisationResult", "read_optimum", "CONSTRAINTS", "PAPER_CONSTRAINTS",
-           "start_values", "problem_from_case", "constraint_limit"]
+           "start_values", "problem_from_case", "constraint_limit", "record"]
 
 # Eqs. 15-18: criterion <= max * (the baseline's value of `of`)
 PAPER_CONSTRAINTS = (
@@ -192,14 +192,29 @@ def evaluate(problem: Problem, U, stage: str) -> pd.DataFrame:
     df = simulate_batch(over, base=problem.base, settings=problem.settings,
                         threads=problem.threads)
     G = constraint_values(df, problem.references, problem.constraints)
+    objective = df[problem.objective].to_numpy() / problem.references[f"{problem.objective}0"]
+    return record(problem, X, df, G, objective, stage)
+
+
+def record(problem, X, table: pd.DataFrame, G: np.ndarray, objective: np.ndarray, stage: str,
+           status=None) -> pd.DataFrame:
+    """Record evaluations in ``problem.records`` and return them.
+
+    The record holds the variables ``X``, the columns of ``table``, the normalised
+    constraints ``G`` (one column per ``problem.constraint_names``), ``feasible``
+    (every ``g <= 0``), ``status`` when given, ``penalised`` (the exact penalty
+    ``F = objective + penalty * sum(max(0, g))``; :data:`FAILED` when not finite),
+    ``stage`` and ``evaluation`` (numbered on from the records so far).
+    """
     viol = np.maximum(G, 0.0).sum(axis=1)
-    F = (df[problem.objective].to_numpy() / problem.references[f"{problem.objective}0"]
-         + problem.penalty * viol)
+    F = objective + problem.penalty * viol
     F[~np.isfinite(F)] = FAILED
-    rec = pd.concat([pd.DataFrame(X, columns=problem.names), df], axis=1)
+    rec = pd.concat([pd.DataFrame(X, columns=problem.names), table], axis=1)
     for i, c in enumerate(problem.constraint_names):
         rec[c] = G[:, i]
     rec["feasible"] = np.all(G <= 0.0, axis=1)
+    if status is not None:
+        rec["status"] = status
     rec["penalised"] = F
     rec["stage"] = stage
     rec["evaluation"] = np.arange(len(rec)) + sum(len(r) for r in problem.records)

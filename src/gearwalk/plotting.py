@@ -327,22 +327,23 @@ def table7_trend(residuals, study=None, path=None, reference=None):
     path : path-like
         PNG to write.
     """
+    from .identification import published_designs
     from .paper import PAPER
 
     reference = reference or PAPER
-    rows = sorted(reference.table7, key=lambda r: -float(r[3]))  # as published_designs()
+    t7 = [d for d in published_designs(reference) if d["table"] == 7]  # by decreasing b
     fig, ax = plt.subplots(1, 2, figsize=(13, 4.8))
-    if len(rows) < 2:
+    if len(t7) < 2:
         for a in ax:
             a.text(0.5, 0.5, f"{reference.name} has no Table 7 designs", ha="center",
                    transform=a.transAxes)
             a.set_axis_off()
         _save(fig, path)
         return
-    b = np.array([r[3] for r in rows], dtype=float)
-    names = [f"table7_{i}" for i in range(1, len(rows) + 1)]
+    b = np.array([d["overrides"]["b"] for d in t7])
+    names = [d["name"] for d in t7]
     for a, q, lab in [(ax[0], "lambda_max", r"$\lambda_{max}$ [rad]"), (ax[1], "x_f", r"$x_f$ [m]")]:
-        paper = [r[4 if q == "lambda_max" else 5] for r in rows]
+        paper = [d["targets"][q] for d in t7]
         a.plot(b, paper, "ko-", lw=2, ms=6, label=f"{reference.name}, Table 7", zorder=5)
         frames = [(f, g) for f, g in residuals.groupby("form", sort=False)]
         if study is not None:

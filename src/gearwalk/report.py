@@ -265,22 +265,22 @@ def robustness_claims(grid: pd.DataFrame, design: str) -> list[dict]:
 
 def _load(inp: dict) -> dict:
     """Read every result the report shows."""
-    from .io import read_parquet
+    from .io import read_json, read_parquet
     from .optimisation import read_optimum
     from .validation import read_baseline
 
     d = {"table2": pd.read_csv(inp["table2"]),
          "baseline": read_baseline(inp["baseline"]).criteria,
-         "identification": json.loads(Path(inp["ident_summary"]).read_text()),
+         "identification": read_json(inp["ident_summary"]),
          "ranking": pd.read_csv(inp["ident_ranking"]),
          "study_residuals": pd.read_csv(inp["ident_study"]),
          "ensemble": pd.read_csv(inp["ensemble"]).to_dict("records"),
-         "sensitivity": json.loads(Path(inp["sensitivity_summary"]).read_text()),
+         "sensitivity": read_json(inp["sensitivity_summary"]),
          "contributions_long": pd.read_csv(inp["sensitivity_long"]),
          "fits": pd.read_csv(inp["sensitivity_fits"]),
          "gsa_agreement": pd.read_csv(inp["gsa_agreement"]),
-         "gsa_summary": json.loads(Path(inp["gsa_summary"]).read_text()),
-         "design": json.loads(Path(inp["design"]).read_text()),
+         "gsa_summary": read_json(inp["gsa_summary"]),
+         "design": read_json(inp["design"]),
          "optima": {c: read_optimum(p) for c, p in inp["optima"].items()},
          "tables4_6": pd.read_csv(inp["tables4_6"]),
          "front": read_parquet(inp["front"]),

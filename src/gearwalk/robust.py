@@ -24,11 +24,11 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from .optimisation import FAILED, Variables, constraint_limit
+from .optimisation import Variables, constraint_limit, record
 from .pareto import NSGA2_CONSTRAINTS
 from .simulation import simulate_batch
 
-__all__ = ["RobustProblem", "condition_name", "on_conditions", "pick", "picks_table", "CRITERIA_WIDE"]
+__all__ = ["RobustProblem", "condition_name", "on_conditions", "picks_table", "CRITERIA_WIDE"]
 
 log = logging.getLogger(__name__)
 
@@ -149,28 +149,9 @@ class RobustProblem(Variables):
         G = np.column_stack(G)
         failed = (wide["n_ok"] < len(self.conditions)).to_numpy()
         G[failed] = np.inf
-        rec = pd.concat([pd.DataFrame(X, columns=self.names), wide], axis=1)
-        for i, c in enumerate(self.constraint_names):
-            rec[c] = G[:, i]
-        rec["feasible"] = np.all(G <= 0.0, axis=1)
-        rec["status"] = np.where(failed, "failed", "ok")
-        viol = np.maximum(G, 0.0).sum(axis=1)
-        F = rec["worst_lambda_max"].to_numpy() / self.objective_scale[0] + self.penalty * viol
-        F[~np.isfinite(F)] = FAILED
-        rec["penalised"] = F
-        rec["stage"] = stage
-        rec["evaluation"] = np.arange(len(rec)) + sum(len(r) for r in self.records)
-        self.records.append(rec)
-        return rec
-
-
-def pick(front: pd.DataFrame, variables, x_f_col: str, lam_col: str, x_f_max: float):
-    """The member with the lowest ``lam_col`` among those with ``x_f_col <= x_f_max``."""
-    ok = front[front[x_f_col] <= x_f_max]
-    if not len(ok):
-        return None
-    r = ok.loc[ok[lam_col].idxmin()]
-    return {k: float(r[k]) for k in variables}
+        objective = wide["worst_lambda_max"].to_numpy() / self.objective_scale[0]
+        return record(self, X, wide, G, objective, stage,
+                      status=np.where(failed, "failed", "ok"))
 
 
 def picks_table(designs: dict, conditions, model: dict, settings=None, threads=None,

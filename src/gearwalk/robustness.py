@@ -21,7 +21,8 @@ __all__ = ["pareto_pick", "grid", "sweeps"]
 log = logging.getLogger(__name__)
 
 
-def pareto_pick(front: pd.DataFrame, variables, x_f0: float) -> dict | None:
+def pareto_pick(front: pd.DataFrame, variables, x_f0: float, x_f_col: str = "x_f",
+                lam_col: str = "lambda_max") -> dict | None:
     """The front member with the lowest ``lambda_max`` among those with ``x_f <= x_f0``.
 
     Parameters
@@ -32,19 +33,23 @@ def pareto_pick(front: pd.DataFrame, variables, x_f0: float) -> dict | None:
         The decision variables (columns of ``front``).
     x_f0 : float
         The baseline's taxiing distance [m].
+    x_f_col, lam_col : str
+        The columns read as ``x_f`` and ``lambda_max`` (the robust front's are
+        ``x_f_nominal`` and ``worst_lambda_max``).
 
     Returns
     -------
     dict or None
         ``{variable: value}``, or None when no member stops within ``x_f0``.
     """
-    ok = front[front["x_f"] <= x_f0]
+    ok = front[front[x_f_col] <= x_f0]
     if not len(ok):
-        log.info("no Pareto solution has x_f <= x_f0 = %.1f m", x_f0)
+        log.info("no Pareto solution has %s <= x_f0 = %.1f m", x_f_col, x_f0)
         return None
-    pick = ok.loc[ok["lambda_max"].idxmin()]
+    pick = ok.loc[ok[lam_col].idxmin()]
     values = {k: float(pick[k]) for k in variables}
-    log.info("Pareto pick (lowest lambda_max with x_f <= x_f0 = %.1f m): %s", x_f0, values)
+    log.info("Pareto pick (lowest %s with %s <= x_f0 = %.1f m): %s", lam_col, x_f_col, x_f0,
+             values)
     return values
 
 

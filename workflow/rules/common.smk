@@ -4,25 +4,13 @@ import json
 
 from snakemake.utils import min_version, validate
 
+from gearwalk.config import ConfigError, check_config, without_removed
+
 min_version("9.0")
 
 validate(config, "../schemas/config.schema.yaml")
-
-
-def _drop_nulls(section, key):
-    """A config file merged over config.yaml removes a case or form by setting it to null."""
-    if isinstance(config.get(section), dict) and isinstance(
-        config[section].get(key), dict
-    ):
-        config[section][key] = {
-            k: v for k, v in config[section][key].items() if v is not None
-        }
-
-
-_drop_nulls("optimisation", "cases")
-_drop_nulls("identification", "forms")
-
-from gearwalk.config import ConfigError, check_config
+# a config file merged over config.yaml removes a case or form by setting it to null
+config.update(without_removed(config))
 
 try:
     check_config(config)

@@ -55,7 +55,7 @@ rule identify_ensemble:
         runtime=5,
     params:
         ensemble=IDENT["ensemble"],
-        cases=lambda wc: {
+        cases={
             c: plain(config["optimisation"]["cases"][c])
             for c in IDENT["ensemble"]["cases"]
         },

@@ -4,7 +4,7 @@ from dataclasses import replace
 
 from gearwalk.io import setup_logging, write_csv, write_parquet
 from gearwalk.optimisation import optimise, problem_from_case, references_from, start_values
-from gearwalk.paper import OPTIMA, optimum_table, reference_from_input
+from gearwalk.paper import optimum_table, reference_from_input
 from gearwalk.parameters import resolve
 from gearwalk.validation import read_baseline
 
@@ -29,6 +29,6 @@ write_parquet(res.history, sm.output.history,
 res.write(sm.output.optimum)
 write_csv(optimum_table(name, res.variables, res.criteria, baseline, reference), sm.output.table,
           index=False, float_format="%.6g")  # the paper's row only for the paper's cases
-paper = OPTIMA.get(name)
+paper = reference.optima.get(name)
 log.info("%s improvement %.2f %%%s, feasible %s", res.objective, res.improvement,
-         f" (paper {paper['improvement']:.2f} %)" if paper else "", res.feasible)
+         f" ({reference.name} {paper['improvement']:.2f} %)" if paper else "", res.feasible)

@@ -6,7 +6,8 @@ from gearwalk.paper import reference_from_input
 from gearwalk.pareto import run_nsga2
 from gearwalk.parameters import resolve
 from gearwalk.plotting import robust_figure
-from gearwalk.robust import RobustProblem, on_conditions, pick, picks_table
+from gearwalk.robust import RobustProblem, on_conditions, picks_table
+from gearwalk.robustness import pareto_pick
 from gearwalk.validation import read_baseline
 
 sm = snakemake  # noqa: F821
@@ -26,7 +27,7 @@ problem = RobustProblem(sm.params.variables, sm.params.model, conditions, nomina
                         t_max=r["t_max"], penalty=sm.params.penalty)
 names = list(sm.params.variables)
 nom_front = read_parquet(sm.input.nominal)
-nom_pick = pick(nom_front, names, "x_f", "lambda_max", refs["x_f0"])
+nom_pick = pareto_pick(nom_front, names, refs["x_f0"])
 center = nom_pick or {k: (lo + hi) / 2 for k, (lo, hi) in sm.params.variables.items()}
 log.info("robust NSGA-II: pop %d, %d generations over %d conditions, around %s", r["pop_size"],
          r["generations"], len(conditions), center)
@@ -35,7 +36,8 @@ res = run_nsga2(problem, center, pop_size=r["pop_size"], generations=r["generati
 nom = on_conditions(nom_front[names].to_dict("records"), conditions, sm.params.model,
                     sm.params.criteria, sm.threads, r["t_max"])
 nom = nom.join(nom_front[names + ["x_f", "lambda_max"]].reset_index(drop=True))
-rob_pick = pick(res.front, names, "x_f_nominal", "worst_lambda_max", refs["x_f0"])
+rob_pick = pareto_pick(res.front, names, refs["x_f0"], x_f_col="x_f_nominal",
+                       lam_col="worst_lambda_max")
 table = picks_table({"baseline": {}, "nominal pick": nom_pick, "robust pick": rob_pick},
                     conditions, sm.params.model, sm.params.criteria, sm.threads, r["t_max"])
 log.info("picks on every condition:\n%s", table.to_string())

@@ -19,14 +19,14 @@ variables = read_metadata(sm.input.front)["settings"]["variables"]
 pick = pareto_pick(read_parquet(sm.input.front), list(variables), refs["x_f0"])
 if pick is not None:
     designs["pareto"] = pick
-table = grid(designs, r["runways"], r["sink_speeds"], sm.params.model, sm.params.criteria,
-             threads=sm.threads)
-write_parquet(table, sm.output.grid,
-              metadata={"stage": "robustness", "designs": designs, "references": refs})
 fd = r["figure_design"]
 if fd not in designs:
     raise ValueError(f"robustness.figure_design: {fd!r} has no design here (no Pareto solution "
                      f"stops within x_f0 = {refs['x_f0']:.1f} m); allowed: {', '.join(designs)}")
+table = grid(designs, r["runways"], r["sink_speeds"], sm.params.model, sm.params.criteria,
+             threads=sm.threads)
+write_parquet(table, sm.output.grid,
+              metadata={"stage": "robustness", "designs": designs, "references": refs})
 series = sweeps(fd, designs[fd], r["runways"], r["sink_speeds"], sm.params.model)
 write_parquet(series, sm.output.series, metadata={"stage": "robustness", "design": fd})
 write_csv(heatmap(table, sm.output.heatmap), sm.output.heatmap_csv, float_format="%.6g")
