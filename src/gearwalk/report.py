@@ -269,8 +269,9 @@ def _load(inp: dict) -> dict:
     from .optimisation import read_optimum
     from .validation import read_baseline
 
+    baseline = read_baseline(inp["baseline"])
     d = {"table2": pd.read_csv(inp["table2"]),
-         "baseline": read_baseline(inp["baseline"]).criteria,
+         "baseline": baseline.criteria, "baseline_params": baseline.params,
          "identification": read_json(inp["ident_summary"]),
          "ranking": pd.read_csv(inp["ident_ranking"]),
          "study_residuals": pd.read_csv(inp["ident_study"]),
@@ -323,15 +324,23 @@ def differences(d: dict, reference: Reference = PAPER) -> list[str]:
                f"({len(s['top5_overlap'])} shared with the paper's; rank correlation of the "
                f"average column {s['spearman_average']:.2f}). lambda_max is governed by "
                "k_lambda here (the strut's deflection under the braking force).")
+    K_I0 = d["baseline_params"].get("K_I")
     for case, o in d["optima"].items():
         p = reference.optima.get(case)
         if p:
+            K_I = o.variables.get("K_I")
+            if K_I is None:
+                action = "."
+            elif K_I == 0.0:
+                action = (": the optimum switches the integral action off, which removes the "
+                          "onset overshoot that the wound-up integrator causes in the "
+                          "identified model.")
+            else:
+                action = f": the optimum cuts K_I to {100 * K_I / K_I0:.0f} % of the baseline's."
             out.append(f"{case}: lambda_max reduced by {o.improvement:.1f} % ({reference.name} "
                        f"{p['improvement']} %), x_f {o.criteria['x_f']:.1f} m ({p['x_f']} m), "
                        f"K_I {o.variables.get('K_I', float('nan')):.0f} "
-                       f"({p['variables'].get('K_I')}): our optima switch the integral action "
-                       "off, which removes the onset overshoot that the wound-up integrator "
-                       "causes in the identified model.")
+                       f"({p['variables'].get('K_I')}; baseline {K_I0:g})" + action)
     front = d["front"]
     if len(front):
         out.append(f"Pareto front: {len(front)} solutions (paper {len(reference.table7)}), x_f "
