@@ -296,6 +296,17 @@ def _load(inp: dict) -> dict:
     return d
 
 
+def _no_hysteresis_note(ranking: pd.DataFrame) -> str:
+    """How many statements the diagnostic form without the play hysteresis meets (if run)."""
+    r = ranking[ranking["form"] == "no_hysteresis"]
+    if not len(r) or not np.isfinite(r["n_secondary"].iloc[0]):
+        return ""
+    r = r.iloc[0]
+    return (f" Without the hysteresis (the diagnostic form no_hysteresis) {int(r['n_secondary_met'])}"
+            f" of {int(r['n_secondary'])} hold, with {int(r['n_met'])} of {int(r['n_targets'])} "
+            "targets met.")
+
+
 def differences(d: dict, reference: Reference = PAPER) -> list[str]:
     """Plain statements of where our results differ from the reference, with numbers."""
     out = []
@@ -311,8 +322,8 @@ def differences(d: dict, reference: Reference = PAPER) -> list[str]:
                f"not fitted) are met {sm.get('n_secondary_met')} of {sm.get('n_secondary')} "
                f"times (worst: {sm.get('secondary_worst')}): the identified slip loop hunts "
                "(Figs. 4 and 6) through the play hysteresis of Eq. 12, with the slip target "
-               "beyond the friction peak, where the paper's optima were smooth; without the "
-               "hysteresis (the diagnostic form no_hysteresis) most of them hold.")
+               "beyond the friction peak, where the paper's optima were smooth."
+               + _no_hysteresis_note(d["ranking"]))
     base = d["baseline"]
     if reference.references:
         r = reference.references
@@ -320,10 +331,17 @@ def differences(d: dict, reference: Reference = PAPER) -> list[str]:
                    f"rad ({reference.name}: {r.get('A_lambda_max0')}), A_Mb_max0 = "
                    f"{base['A_Mb_max']:.0f} N m ({reference.name}: {r.get('A_Mb_max0')}).")
     s = d["sensitivity"]
+    long = d["contributions_long"]
+    lam = long[long["response"] == "lambda_max"].set_index("parameter")["contribution"]
+    governed = ""
+    if len(lam):
+        top = lam.idxmax()
+        governed = (f" lambda_max is governed by {top} here ({lam[top]:.0f} % of its "
+                    "contributions" + ("; the strut's deflection under the braking force)."
+                                       if top == "k_lambda" else ")."))
     out.append(f"Table 3: our five most influential parameters are {', '.join(s['our_top5'])} "
                f"({len(s['top5_overlap'])} shared with the paper's; rank correlation of the "
-               f"average column {s['spearman_average']:.2f}). lambda_max is governed by "
-               "k_lambda here (the strut's deflection under the braking force).")
+               f"average column {s['spearman_average']:.2f})." + governed)
     K_I0 = d["baseline_params"].get("K_I")
     for case, o in d["optima"].items():
         p = reference.optima.get(case)
