@@ -5,8 +5,9 @@ last output is kept in ``bench/last_run.txt``. Everything is measured in this on
 study's model (``config/config.yaml``), and the integrators are compared interleaved, so the
 ratios hold whatever the host's load:
 
-1. a baseline run pinned to each core: the exponential integrator (``etd4``, default) and
-   the first study's classical RK4 (``rk4``), RK4 steps per controller period;
+1. a baseline run pinned to each core: the exponential integrator (``etd4``, default), the
+   same with the previous session's step rule (``etd4_band``: the small steps in every period
+   below 8 m/s) and the first study's classical RK4 (``rk4``), RK4 steps per controller period;
 2. batch throughput of DOE-like runs on 1 and 2 threads (target: >= 500 runs/s on 2 cores);
 3. accuracy: step halving on every runway and sink speed (target: < 0.5 % on dry), and the
    criteria of the 13 published designs against a reference (classical RK4 at a quarter of
@@ -36,6 +37,9 @@ from gearwalk.simulation import N_COL, n_rows, run_packed
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["model"]
+# the integrators compared: the default, the previous step rule, the first study's RK4
+KERNELS = {"etd4": {}, "etd4_band": {"etd_fine_low": 0.0, "etd_fine_slope": 10.0},
+           "rk4": {"integrator": "rk4"}}
 
 
 @numba.njit(cache=True)
@@ -51,8 +55,8 @@ def reference_work(n):
 
 def per_run(reps):
     kernels = {}
-    for integ in ("etd4", "rk4"):
-        params = resolve({**MODEL, "integrator": integ})
+    for integ, extra in KERNELS.items():
+        params = resolve({**MODEL, **extra})
         kernels[integ] = (pack(params), np.empty((n_rows(params), N_COL)))
         run_packed(*kernels[integ])
     reference_work(10)
@@ -81,9 +85,10 @@ def per_run(reps):
               f"RK4 steps ({steps / rows:.3f} per period)")
     for cpu in cpus:
         med, mn, ref = out[cpu]
-        print(f"  cpu {cpu}: etd4 median {1e3 * med['etd4']:.2f} ms (min {1e3 * mn['etd4']:.2f}), "
-              f"rk4 median {1e3 * med['rk4']:.2f} ms (min {1e3 * mn['rk4']:.2f}); "
-              f"etd4/rk4 {med['etd4'] / med['rk4']:.3f}; etd4 / 4 ms target "
+        print(f"  cpu {cpu}: " + ", ".join(f"{k} median {1e3 * med[k]:.2f} ms (min "
+                                           f"{1e3 * mn[k]:.2f})" for k in kernels)
+              + f"; etd4/rk4 {med['etd4'] / med['rk4']:.3f}, etd4/etd4_band "
+              f"{med['etd4'] / med['etd4_band']:.3f}; etd4 / 4 ms target "
               f"{med['etd4'] / 0.004:.2f}; reference workload {1e3 * ref:.2f} ms")
     full = []
     for _ in range(reps):
@@ -103,8 +108,8 @@ def throughput(n):
              "K_D": float(rng.uniform(0, 30))} for _ in range(n)]
     print(f"\n2. batch of {n} DOE-like runs (K_p, K_I, K_D over Table 3's ranges) with criteria")
     rates = {}
-    for integ in ("etd4", "rk4"):
-        base = {**MODEL, "integrator": integ}
+    for integ, extra in KERNELS.items():
+        base = {**MODEL, **extra}
         gw.simulate_batch(sets[:4], base=base)
         for th in sorted({1, numba.config.NUMBA_NUM_THREADS}):
             t = time.perf_counter()
@@ -115,6 +120,7 @@ def throughput(n):
                   f"{df['steps'].mean():.0f} RK4 steps per run")
     th = max(k[1] for k in rates)
     print(f"  etd4/rk4 throughput on {th} threads: {rates[('etd4', th)] / rates[('rk4', th)]:.2f}; "
+          f"etd4/etd4_band {rates[('etd4', th)] / rates[('etd4_band', th)]:.2f}; "
           f"etd4 / 500 runs/s target: {rates[('etd4', th)] / 500:.2f}")
 
 
@@ -144,13 +150,30 @@ def accuracy():
     ref = gw.simulate_batch(designs, base={**MODEL, "integrator": "rk4", "dt": 2.5e-4,
                                            "slip_step_factor": 0.625})
     res = {}
-    for integ in ("etd4", "rk4"):
-        df = gw.simulate_batch(designs, base={**MODEL, "integrator": integ})
+    for integ, extra in KERNELS.items():
+        df = gw.simulate_batch(designs, base={**MODEL, **extra})
         res[integ] = {k: float(np.max(np.abs(df[k] / ref[k] - 1))) * 100
                       for k in ("x_f", "lambda_max", "sigma_max", "A_lambda_max")}
         print(f"  {integ}: " + ", ".join(f"{k} {v:.3f}" for k, v in res[integ].items()))
     print("  etd4 minus rk4 (how far the new integrator moves the comparison): "
           + ", ".join(f"{k} {res['etd4'][k] - res['rk4'][k]:+.3f} pp" for k in res["etd4"]))
+    print("\n3c. the same designs on dry against the reference's own chaotic spread (the reference "
+          "with v_0 + 0, ±1e-6 ... ±1e-4 m/s): how far each integrator lands outside that range, "
+          "max over the designs [% of the reference]")
+    fine = {**MODEL, "integrator": "rk4", "dt": 2.5e-4, "slip_step_factor": 0.625}
+    v0 = resolve(MODEL)["v_0"]
+    keys = ("x_f", "lambda_max", "sigma_max", "A_lambda_max")
+    refs = [gw.simulate_batch(designs, base={**fine, "v_0": v0 + d})
+            for d in (0.0, 1e-6, -1e-6, 1e-5, -1e-5, 1e-4, -1e-4)]
+    lo = {k: np.min([r[k] for r in refs], axis=0) for k in keys}
+    hi = {k: np.max([r[k] for r in refs], axis=0) for k in keys}
+    print("  reference spread: " + ", ".join(
+        f"{k} {100 * np.max((hi[k] - lo[k]) / np.abs(refs[0][k])):.2f} %" for k in keys))
+    for integ, extra in KERNELS.items():
+        df = gw.simulate_batch(designs, base={**MODEL, **extra})
+        out = {k: 100 * np.max(np.maximum(np.maximum(lo[k] - df[k], df[k] - hi[k]), 0)
+                               / np.abs(refs[0][k])) for k in keys}
+        print(f"  {integ}: outside by " + ", ".join(f"{k} {v:.2f} %" for k, v in out.items()))
 
 
 def jit_and_lhs():

@@ -220,3 +220,32 @@ def test_published_designs_match_a_fine_reference():
     assert (got["status"] == "ok").all()
     for k, tol in (("lambda_max", 2e-3), ("x_f", 2e-3)):
         assert np.max(np.abs(got[k] / ref[k] - 1)) < tol, k
+
+
+def test_fine_band_rule_takes_fewer_steps_at_the_same_accuracy():
+    # etd4's fine band (the rk4 step limit only where the slip is near or past the friction
+    # peak, between etd_fine_low and etd_fine_speed) against the previous rule (every period
+    # below etd_fine_speed) and the classical RK4: fewer steps, and x_f and lambda_max of the
+    # study's baseline within 0.2 % of both
+    runs = {name: gw.simulate({**MODEL, **extra}) for name, extra in (
+        ("default", {}), ("band", {"etd_fine_low": 0.0, "etd_fine_slope": 10.0}),
+        ("rk4", {"integrator": "rk4"}))}
+    assert runs["default"].steps < 0.8 * runs["band"].steps < 0.8 * runs["rk4"].steps
+    crit = {k: gw.criteria(r) for k, r in runs.items()}
+    for other in ("band", "rk4"):
+        for k in ("x_f", "lambda_max"):
+            assert abs(crit["default"][k] / crit[other][k] - 1) < 2e-3, (other, k)
+    # a band that covers no speed is etd4's coarse step everywhere: fewer steps still
+    coarse = gw.simulate({**MODEL, "etd_fine_speed": 0.0})
+    assert coarse.steps < runs["default"].steps
+
+
+def test_unowned_view_shares_memory_and_needs_a_contiguous_array():
+    from gearwalk.simulation import _unowned
+
+    a = np.arange(6.0)
+    v = _unowned(a)
+    v[2] = -1.0
+    assert a[2] == -1.0 and v.shape == a.shape
+    with pytest.raises(ValueError, match="C-contiguous"):
+        _unowned(a[::2])

@@ -167,8 +167,14 @@ PARAMETERS: dict[str, Spec] = {
                        choices=("etd4", "rk4")),
     "slip_step_factor": _pos(2.5, "-", "rk4 step limit h <= factor / (tyre-spin rate bound)"),
     "etd_step_factor": _pos(20.0, "-", "etd4 step limit h <= factor / (tyre-spin rate bound)"),
-    "etd_fine_speed": _nonneg(8.0, "m/s", "etd4 below this wheel speed: the rk4 step limit "
-                              "(slip_step_factor)"),
+    "etd_fine_speed": _nonneg(8.0, "m/s", "etd4: below this wheel speed (down to "
+                              "etd_fine_low) a period whose slip is near or past the friction "
+                              "peak takes the rk4 step limit (slip_step_factor)"),
+    "etd_fine_low": _nonneg(2.0, "m/s", "etd4: lower end of that fine band (below it, the "
+                            "etd4 step limit again)"),
+    "etd_fine_slope": Spec(0.15, "-", "etd4: 'near or past the peak' means dmu/dsigma at the "
+                           "period's start below this fraction of its value at zero slip "
+                           "(any value above 1: every period of the band)"),
     "kinetic_energy": Spec("paper", "-", "'paper': T of Eq. A.2 as printed; "
                            "'consistent': strut l^2 terms counted once",
                            kind="choice", choices=("paper", "consistent")),

@@ -1,12 +1,25 @@
 """Time integration of one landing with anti-skid braking, and batches of them.
 
-Integrator: classical RK4 with a fixed step inside each controller period.
-The step is the largest of ``dt_ctrl / n`` (``n`` integer) that is at most
-``dt`` and at most ``slip_step_factor / r``, where ``r`` is the decay rate of
-the tyre-spin mode (:func:`gearwalk.model.slip_rate_bound`), which grows like
-``1/x_w'`` as the aircraft slows; ``n`` is chosen afresh each period. After
-every step a tyre speed that crossed zero under braking is set to zero
-(stick): the wheel locks instead of turning backwards.
+Integrators (``integrator``), both with a fixed step inside each controller period: the
+step is the largest of ``dt_ctrl / n`` (``n`` integer, chosen afresh each period) that is
+at most ``dt`` and at most ``factor / r``, where ``r`` is a bound on the decay rate of the
+tyre-spin mode (:func:`gearwalk.model.slip_rate_bound`), which grows like ``1/x_w'`` as the
+aircraft slows.
+
+- ``rk4`` (the first study's): classical RK4, ``factor = slip_step_factor`` (2.5), the
+  explicit method's stability limit.
+- ``etd4`` (default): the tyre speed is advanced by an exponential RK4 (:func:`_etd4`), so
+  the step is no longer bound by that mode: ``factor = etd_step_factor`` (20), one step per
+  period for most of the run. Exception, the *fine band*: a period that starts with the
+  wheel speed between ``etd_fine_low`` (2 m/s) and ``etd_fine_speed`` (8 m/s) and the slip
+  near or past the friction peak (``dmu/dsigma`` below ``etd_fine_slope`` = 0.15 of its
+  value at zero slip, which includes a locked wheel) takes ``slip_step_factor``: there the
+  anti-skid cycle's skids and locks are fast and strongly nonlinear, and the coarse step
+  moved lambda_max of published designs by up to 17 % (the benchmark's section 3c measures
+  this rule against the reference's own chaotic spread).
+
+After every step a tyre speed that crossed zero under braking is set to zero (stick): the
+wheel locks instead of turning backwards.
 
 Controller -> actuator -> brake, once per controller period ``dt_ctrl``
 (zero-order hold); each stage has model-form options (defaults: the model of
@@ -52,10 +65,13 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 import pandas as pd
-from numba import njit, prange
+from numba import njit, prange, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from .performance import CRITERIA, N_CRIT, criteria_from_series, criteria_kernel, settings_vector
-from .model import (I_RW, N_STATE, V_EPS, derivatives, mu_interp, prepare, slip_rate_bound,
+from .model import (I_RW, N_STATE, V_EPS, derivatives, mu_interp, mu_slope_interp, prepare,
+                    slip_rate_bound,
                     tyre_state)
 from .parameters import INDEX, MAX_SUBSTEPS, brake_index, pack, resolve
 
@@ -91,14 +107,39 @@ I_SIGM, I_B, I_TAU, I_ND, I_AW = (INDEX[k] for k in ("sigma_m", "b", "tau_valve"
                                                      "anti_windup"))
 I_V0, I_SINK, I_TB, I_VSTOP, I_TMAX = (INDEX[k] for k in ("v_0", "sink_speed", "t_brake",
                                                           "v_stop", "t_max"))
-I_DT, I_DTC, I_SSF, I_ESF, I_EFS = (INDEX[k] for k in ("dt", "dt_ctrl", "slip_step_factor",
-                                                        "etd_step_factor", "etd_fine_speed"))
+I_DT, I_DTC, I_SSF, I_ESF, I_EFS, I_EFL, I_EFSL = (INDEX[k] for k in (
+    "dt", "dt_ctrl", "slip_step_factor", "etd_step_factor", "etd_fine_speed", "etd_fine_low",
+    "etd_fine_slope"))
 I_CSTART, I_SHAPE, I_BSC, I_GAIN, I_DMEAS = (INDEX[k] for k in (
     "controller_start", "target_shape", "b_scale", "gain_scale", "derivative"))
 I_KAW, I_IMIN, I_IMAX, I_DELAY, I_RUP, I_RDN = (INDEX[k] for k in (
     "K_aw", "I_min", "I_max", "delay", "rate_up", "rate_down"))
+I_MUD, I_MUC, I_MUB = INDEX["mu_D"], INDEX["mu_C"], INDEX["mu_B"]
 I_VALVE, I_HYST, I_SENSOR, I_V2, I_INTEG = (INDEX[k] for k in (
     "valve", "brake_hysteresis", "slip_sensor", "v2_a00", "integrator"))
+
+
+@intrinsic
+def _voidptr(typingctx, address):
+    """The integer ``address`` as a ``void *`` (for :func:`_unowned`)."""
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], cgutils.voidptr_t)
+    return types.voidptr(address), codegen
+
+
+@njit(cache=True)
+def _unowned(a):
+    """A view of the float64 array ``a`` that numba does not reference-count.
+
+    Every call of a compiled function that takes an array increments and decrements
+    the array's reference count with an atomic instruction; in the integrator's inner
+    loop (about 25 such calls per step) these took a third of the run time. A view
+    made by ``numba.carray`` from the data pointer has no owner, so the count is not
+    touched. The caller keeps ``a`` alive for as long as the view is used.
+    """
+    if not a.flags.c_contiguous:
+        raise ValueError("_unowned: the array must be C-contiguous")
+    return numba.carray(_voidptr(a.ctypes.data), a.shape, np.float64)
 
 
 @njit(cache=True)
@@ -135,8 +176,6 @@ def _etd_weights(z):
     (relative error < 1e-14 for ``|z| < 0.5``); at ``z = 0`` the weights are
     RK4's (1/6, 1/3, 1/6).
     """
-    em = math.expm1(0.5 * z)
-    e_half = 1.0 + em
     if abs(z) < 0.5:
         # phi_k(z) = sum_j z^j / (j + k)!, j <= 10, in Horner form
         zh = 0.5 * z
@@ -149,7 +188,10 @@ def _etd_weights(z):
             f2 = f2 * z + _PHI2[j]
             f3 = f3 * z + _PHI3[j]
             g1 = g1 * zh + _PHI1[j]
+        e_half = 1.0 + zh * g1  # e^{z/2} = 1 + (z/2) phi_1(z/2)
     else:
+        em = math.expm1(0.5 * z)
+        e_half = 1.0 + em
         inv = 1.0 / z
         f1 = em * (2.0 + em) * inv  # (e^z - 1)/z with e^z - 1 = em (2 + em)
         f2 = (f1 - 1.0) * inv
@@ -169,9 +211,9 @@ def _etd4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab):
     by the RK4 stages. The eleven other components take the classical RK4 step
     (ETDRK4's limit at ``L = 0``). The update is exact for the linearised mode
     whatever ``h L``, so the step is no longer bound by the stiff ``1/x_w'``
-    rate of the friction slope. (Below ``etd_fine_speed`` the run still takes the
-    classical RK4's step limit: in the last metres of the stop the stick-slip cycles,
-    which can set ``lambda_max``, need the small steps for accuracy, not for stability.)
+    rate of the friction slope. (In the fine band of the module docstring the run still
+    takes the classical RK4's step limit: there the skid and lock transients, which can set
+    ``lambda_max``, need the small steps for accuracy, not for stability.)
     """
     L = derivatives(y, p, M_b, k1, tab, True)
     c_half, e_half, w1, w23, w4 = _etd_weights(h * L)
@@ -253,16 +295,24 @@ def run_packed(p, rec):
         Rows written, the status code (index of :data:`STATUS`, or ``ST_FULL``)
         and RK4 steps.
     """
+    # one owned block for the state and the stages, used through unowned views
+    # (see _unowned); `block`, `tab_owned`, `p_owned` and `rec_owned` stay alive to the end
+    block = np.zeros(6 * N_STATE)
+    tab_owned = prepare(p)
+    p_owned = p
+    rec_owned = rec
+    y = _unowned(block[:N_STATE])
+    k1 = _unowned(block[N_STATE:2 * N_STATE])
+    k2 = _unowned(block[2 * N_STATE:3 * N_STATE])
+    k3 = _unowned(block[3 * N_STATE:4 * N_STATE])
+    k4 = _unowned(block[4 * N_STATE:5 * N_STATE])
+    tmp = _unowned(block[5 * N_STATE:])
+    tab = _unowned(tab_owned)
+    p = _unowned(p_owned)
+    rec = _unowned(rec_owned)
     dtc = p[I_DTC]
-    y = np.zeros(N_STATE)
     y[6] = p[I_V0]
     y[7] = p[I_SINK]
-    k1 = np.empty(N_STATE)
-    k2 = np.empty(N_STATE)
-    k3 = np.empty(N_STATE)
-    k4 = np.empty(N_STATE)
-    tmp = np.empty(N_STATE)
-    tab = prepare(p)
     g_out = p[I_GAIN]
     K_p, K_I, K_D, N_d = g_out * p[I_KP], g_out * p[I_KI], g_out * p[I_KD], p[I_ND]
     P_0, P_m, M_sm = p[I_P0], p[I_PM], p[I_MSM]
@@ -289,6 +339,7 @@ def run_packed(p, rec):
     b0, b1 = p[I_V2 + 4], p[I_V2 + 5]
     etd = p[I_INTEG] < 0.5
     step_factor = p[I_ESF] if etd else p[I_SSF]
+    slope0 = abs(p[I_MUD] * p[I_MUC] * p[I_MUB])  # dmu/dsigma at zero slip
     k_brake = brake_index(p[I_TB], dtc)
     k_start = 0 if p[I_CSTART] > 0.5 else k_brake
     n_max = rec.shape[0]
@@ -374,9 +425,11 @@ def run_packed(p, rec):
             break
         # integrate over [t, t + dtc] with M_b held
         rate = slip_rate_bound(F_z, R_g, v_w, p)
-        # the exponential step's limit; below etd_fine_speed, the classical RK4's (the
-        # last metres of the stop, where the stick-slip cycles need the small steps)
-        factor = step_factor if (not etd or v_w > p[I_EFS]) else p[I_SSF]
+        # etd4: the exponential step and its limit, except in the fine band (wheel speed
+        # between etd_fine_low and etd_fine_speed, slip near or past the friction peak)
+        fine = (etd and v_w <= p[I_EFS] and v_w >= p[I_EFL]
+                and mu_slope_interp(sigma, tab, p) < p[I_EFSL] * slope0)
+        factor = p[I_SSF] if (fine or not etd) else step_factor
         h_lim = min(p[I_DT], factor / rate) if rate > 0.0 else p[I_DT]
         n_sub = int(math.ceil(dtc / h_lim - 1e-9))
         n_sub = min(max(n_sub, 1), MAX_SUBSTEPS)
@@ -403,6 +456,9 @@ def run_packed(p, rec):
             _record(rec, k + 1, t + dtc, y, p, tab, tyre, sig_ref, P_cmd, P_b, M_b)
             rows = k + 2
             break
+    # the owners of the unowned views, used here so that they live to this point
+    if block.size + tab_owned.size + p_owned.size + rec_owned.size < 0:
+        rows = -1
     return rows, status, steps
 
 
@@ -413,7 +469,7 @@ def _clock():
     return t
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def _batch(P, settings, buffers, crit, status, steps, run_time):
     n = P.shape[0]
     for i in prange(n):
