@@ -150,8 +150,9 @@ def accuracy():
     ref = gw.simulate_batch(designs, base={**MODEL, "integrator": "rk4", "dt": 2.5e-4,
                                            "slip_step_factor": 0.625})
     res = {}
+    runs = {}
     for integ, extra in KERNELS.items():
-        df = gw.simulate_batch(designs, base={**MODEL, **extra})
+        df = runs[integ] = gw.simulate_batch(designs, base={**MODEL, **extra})
         res[integ] = {k: float(np.max(np.abs(df[k] / ref[k] - 1))) * 100
                       for k in ("x_f", "lambda_max", "sigma_max", "A_lambda_max")}
         print(f"  {integ}: " + ", ".join(f"{k} {v:.3f}" for k, v in res[integ].items()))
@@ -163,14 +164,13 @@ def accuracy():
     fine = {**MODEL, "integrator": "rk4", "dt": 2.5e-4, "slip_step_factor": 0.625}
     v0 = resolve(MODEL)["v_0"]
     keys = ("x_f", "lambda_max", "sigma_max", "A_lambda_max")
-    refs = [gw.simulate_batch(designs, base={**fine, "v_0": v0 + d})
-            for d in (0.0, 1e-6, -1e-6, 1e-5, -1e-5, 1e-4, -1e-4)]
+    refs = [ref] + [gw.simulate_batch(designs, base={**fine, "v_0": v0 + d})
+                    for d in (1e-6, -1e-6, 1e-5, -1e-5, 1e-4, -1e-4)]
     lo = {k: np.min([r[k] for r in refs], axis=0) for k in keys}
     hi = {k: np.max([r[k] for r in refs], axis=0) for k in keys}
     print("  reference spread: " + ", ".join(
         f"{k} {100 * np.max((hi[k] - lo[k]) / np.abs(refs[0][k])):.2f} %" for k in keys))
-    for integ, extra in KERNELS.items():
-        df = gw.simulate_batch(designs, base={**MODEL, **extra})
+    for integ, df in runs.items():
         out = {k: 100 * np.max(np.maximum(np.maximum(lo[k] - df[k], df[k] - hi[k]), 0)
                                / np.abs(refs[0][k])) for k in keys}
         print(f"  {integ}: outside by " + ", ".join(f"{k} {v:.2f} %" for k, v in out.items()))

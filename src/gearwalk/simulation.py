@@ -295,12 +295,10 @@ def run_packed(p, rec):
         Rows written, the status code (index of :data:`STATUS`, or ``ST_FULL``)
         and RK4 steps.
     """
-    # one owned block for the state and the stages, used through unowned views
-    # (see _unowned); `block`, `tab_owned`, `p_owned` and `rec_owned` stay alive to the end
+    # one owned block for the state and the stages, used through unowned views (see
+    # _unowned); `block` and `tab_owned` stay alive to the end, `p` and `rec` are the caller's
     block = np.zeros(6 * N_STATE)
     tab_owned = prepare(p)
-    p_owned = p
-    rec_owned = rec
     y = _unowned(block[:N_STATE])
     k1 = _unowned(block[N_STATE:2 * N_STATE])
     k2 = _unowned(block[2 * N_STATE:3 * N_STATE])
@@ -308,8 +306,8 @@ def run_packed(p, rec):
     k4 = _unowned(block[4 * N_STATE:5 * N_STATE])
     tmp = _unowned(block[5 * N_STATE:])
     tab = _unowned(tab_owned)
-    p = _unowned(p_owned)
-    rec = _unowned(rec_owned)
+    p = _unowned(p)
+    rec = _unowned(rec)
     dtc = p[I_DTC]
     y[6] = p[I_V0]
     y[7] = p[I_SINK]
@@ -457,7 +455,7 @@ def run_packed(p, rec):
             rows = k + 2
             break
     # the owners of the unowned views, used here so that they live to this point
-    if block.size + tab_owned.size + p_owned.size + rec_owned.size < 0:
+    if block.size + tab_owned.size < 0:
         rows = -1
     return rows, status, steps
 
