@@ -1,14 +1,15 @@
 """Benchmark of the simulator: per-run time, steps, batch throughput, accuracy, JIT, LHS.
 
-Run: ``.venv/bin/python bench/bench_simulation.py`` (``--quick`` for fewer repeats); the
-last output is kept in ``bench/last_run.txt``. Everything is measured in this one run on the
+Run: ``.venv/bin/python bench/bench_simulation.py`` (``--quick`` for fewer repeats); a full
+run also writes its output to ``bench/last_run.txt``. Everything is measured in this one run on the
 study's model (``config/config.yaml``), and the integrators are compared interleaved, so the
 ratios hold whatever the host's load:
 
 1. a baseline run pinned to each core: the exponential integrator (``etd4``, default), the
    same with the previous session's step rule (``etd4_band``: the small steps in every period
    below 8 m/s) and the first study's classical RK4 (``rk4``), RK4 steps per controller period;
-2. batch throughput of DOE-like runs on 1 and 2 threads (target: >= 500 runs/s on 2 cores);
+2. batch throughput of DOE-like runs on 1 and 2 threads, the median of interleaved repeats
+   (target: >= 500 runs/s on 2 cores);
 3. accuracy: step halving on every runway and sink speed (target: < 0.5 % on dry), and the
    criteria of the 13 published designs against a reference (classical RK4 at a quarter of
    the step) for both integrators (target: etd4 moves the comparison by < 0.2 %);
@@ -102,26 +103,34 @@ def MODEL_DT():
     return resolve(MODEL)["dt_ctrl"]
 
 
-def throughput(n):
+def throughput(n, reps):
     rng = np.random.default_rng(0)
     sets = [{"K_p": float(rng.uniform(10, 2000)), "K_I": float(rng.uniform(0, 3000)),
              "K_D": float(rng.uniform(0, 30))} for _ in range(n)]
-    print(f"\n2. batch of {n} DOE-like runs (K_p, K_I, K_D over Table 3's ranges) with criteria")
-    rates = {}
-    for integ, extra in KERNELS.items():
-        base = {**MODEL, **extra}
-        gw.simulate_batch(sets[:4], base=base)
-        for th in sorted({1, numba.config.NUMBA_NUM_THREADS}):
-            t = time.perf_counter()
-            df = gw.simulate_batch(sets, base=base, threads=th)
-            el = time.perf_counter() - t
-            rates[(integ, th)] = n / el
-            print(f"  {integ}, {th} thread(s): {el:.2f} s, {n / el:.0f} runs/s, "
-                  f"{df['steps'].mean():.0f} RK4 steps per run")
-    th = max(k[1] for k in rates)
-    print(f"  etd4/rk4 throughput on {th} threads: {rates[('etd4', th)] / rates[('rk4', th)]:.2f}; "
-          f"etd4/etd4_band {rates[('etd4', th)] / rates[('etd4_band', th)]:.2f}; "
-          f"etd4 / 500 runs/s target: {rates[('etd4', th)] / 500:.2f}")
+    print(f"\n2. batch of {n} DOE-like runs (K_p, K_I, K_D over Table 3's ranges) with criteria, "
+          f"median (range) of {reps} interleaved repeats")
+    for extra in KERNELS.values():
+        gw.simulate_batch(sets[:4], base={**MODEL, **extra})
+    threads = sorted({1, numba.config.NUMBA_NUM_THREADS})
+    rates = {(integ, th): [] for integ in KERNELS for th in threads}
+    steps = {}
+    for _ in range(reps):  # interleaved: the host's load drifts by tens of % within minutes
+        for th in threads:
+            for integ, extra in KERNELS.items():
+                t = time.perf_counter()
+                df = gw.simulate_batch(sets, base={**MODEL, **extra}, threads=th)
+                rates[(integ, th)].append(n / (time.perf_counter() - t))
+                steps[integ] = df["steps"].mean()
+    med = {k: statistics.median(v) for k, v in rates.items()}
+    for integ in KERNELS:
+        for th in threads:
+            v = rates[(integ, th)]
+            print(f"  {integ}, {th} thread(s): {med[(integ, th)]:.0f} runs/s ({min(v):.0f}-"
+                  f"{max(v):.0f}), {steps[integ]:.0f} RK4 steps per run")
+    th = threads[-1]
+    print(f"  etd4/rk4 throughput on {th} threads: {med[('etd4', th)] / med[('rk4', th)]:.2f}; "
+          f"etd4/etd4_band {med[('etd4', th)] / med[('etd4_band', th)]:.2f}; "
+          f"etd4 / 500 runs/s target: {med[('etd4', th)] / 500:.2f}")
 
 
 def accuracy():
@@ -196,10 +205,28 @@ def jit_and_lhs():
               f"{d.metrics['min_distance']:.3f} ({d.metrics['min_distance_ratio']:.2f}x random)")
 
 
+class Tee:
+    """Standard output copied to a file."""
+
+    def __init__(self, path, stream):
+        self.file = open(path, "w")
+        self.stream = stream
+
+    def write(self, text):
+        self.stream.write(text)
+        self.file.write(text)
+
+    def flush(self):
+        self.stream.flush()
+        self.file.flush()
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args()
+    if not args.quick:
+        sys.stdout = Tee(Path(__file__).with_name("last_run.txt"), sys.stdout)
     t0 = time.perf_counter()
     gw.simulate(MODEL)
     gw.simulate_batch([{}], base=MODEL)
@@ -207,7 +234,7 @@ def main():
     print(f"machine: {os.cpu_count()} cores, numba threads {numba.config.NUMBA_NUM_THREADS}, "
           f"python {sys.version.split()[0]}, numba {numba.__version__}")
     per_run(11 if args.quick else 31)
-    throughput(100 if args.quick else 400)
+    throughput(100 if args.quick else 400, 2 if args.quick else 5)
     accuracy()
     jit_and_lhs()
 

@@ -151,3 +151,33 @@ def test_returned_spin_rate_is_the_tyre_speed_derivative():
             model.derivatives(ym, p, 10000.0, om, tab)
             fd = (op[11] - om[11]) / (2 * h)
             assert L == pytest.approx(fd, rel=2e-3, abs=1e-3 * abs(L) + 1e-6)
+
+
+def test_period_start_evaluation_equals_the_braked_derivatives():
+    # the integrator evaluates rhs() at a period's start before the controller has set M_b
+    # (M_b = 0), then completes the last entry with spin_acceleration(); that must equal a
+    # fresh evaluation under M_b exactly (the first stage of the period's first step),
+    # turning, stuck (omega_t = 0) and reversed, and the returned tyre quantities must be
+    # tyre_state()'s
+    rng = np.random.default_rng(11)
+    for runway in ("dry", "icy"):
+        p = pack(resolve({"runway": runway}))
+        tab = model.prepare(p)
+        for om_t in (0.0, -3.0, 50.0, 150.0):
+            for _ in range(10):
+                y = np.zeros(12)
+                y[1] = rng.uniform(0.0, 0.08)
+                y[2] = rng.uniform(-0.1, 0.1)
+                y[4] = rng.uniform(0.0, 0.3)
+                y[6] = rng.uniform(0.3, 77.0)
+                y[8] = rng.uniform(-1.0, 1.0)
+                y[9] = rng.uniform(0.0, 200.0)
+                y[11] = om_t
+                M_b = rng.uniform(0.0, 30000.0)
+                k1, ref = np.empty(12), np.empty(12)
+                L, delta, F_z, R_g, v_w, sigma, f, T_o = model.rhs(y, p, 0.0, k1, tab, True)
+                k1[11] = model.spin_acceleration(T_o, y[11], M_b, tab)
+                L_ref = model.derivatives(y, p, M_b, ref, tab, True)
+                assert np.array_equal(k1, ref) and L == L_ref
+                assert (delta, F_z, R_g, v_w, sigma) == model.tyre_state(y, p)
+                assert f == model.mu_interp(sigma, tab, p) * F_z

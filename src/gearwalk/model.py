@@ -199,12 +199,55 @@ def derivatives(y, p, M_b, out, w, want_rate=False):
     -------
     float
         ``d(omega_t')/d(omega_t)`` [1/s], the local linearisation of the
-        tyre-spin equation (used by the exponential integrator): the friction
-        torque ``mu(sigma) F_z R_g`` depends on the tyre speed through the slip
-        (``d sigma / d omega_t = -R_g / max(x_w', V_EPS)``) and the hub-tyre
-        damper adds ``-c_tx R_h^2``; divided by ``J_t``. Negative below the
-        friction peak (up to ``D C B F_z R_g^2 / (x_w' J_t)`` in size), slightly
-        positive beyond it.
+        tyre-spin equation (:func:`spin_rate`), or 0 without ``want_rate``.
+    """
+    return rhs(y, p, M_b, out, w, want_rate)[0]
+
+
+@njit(cache=True)
+def spin_acceleration(T_o, om_t, M_b, w):
+    """``omega_t'`` [rad/s^2] from the tyre's other torques ``T_o`` [N*m] (friction and
+    the hub-tyre spring, as returned by :func:`rhs`), the tyre speed ``om_t`` [rad/s] and
+    the brake torque ``M_b`` [N*m], which opposes the rotation and, at ``om_t = 0``,
+    acts as static friction up to ``M_b``."""
+    if om_t > 0.0:
+        T_b = M_b
+    elif om_t < 0.0:
+        T_b = -M_b
+    else:  # stuck: static brake friction up to M_b
+        T_b = min(max(T_o, -M_b), M_b)
+    return (T_o - T_b) * w[W_INV_JT]
+
+
+@njit(cache=True)
+def spin_rate(sigma, F_z, R_g, v_w, w, p):
+    """``d(omega_t')/d(omega_t)`` [1/s] at a state with these tyre quantities.
+
+    The friction torque ``mu(sigma) F_z R_g`` depends on the tyre speed through the
+    slip (``d sigma / d omega_t = -R_g / max(x_w', V_EPS)``) and the hub-tyre damper
+    adds ``-c_tx R_h^2``; divided by ``J_t``. Negative below the friction peak (up to
+    ``D C B F_z R_g^2 / (x_w' J_t)`` in size), slightly positive beyond it.
+    """
+    dfdw = -mu_slope_interp(sigma, w, p) * F_z * R_g * R_g / max(v_w, V_EPS)
+    return (dfdw - w[W_CTXR]) * w[W_INV_JT]
+
+
+@njit(cache=True)
+def rhs(y, p, M_b, out, w, want_rate):
+    """:func:`derivatives`, returning with the rate what the integrator reuses.
+
+    Parameters as for :func:`derivatives` (``want_rate`` without a default).
+
+    Returns
+    -------
+    rate, delta_t, F_z, R_g, v_w, sigma, f, T_o : float
+        The rate of :func:`derivatives` (0 without ``want_rate``), the tyre
+        quantities of :func:`tyre_state`, the friction force ``f = mu F_z`` [N]
+        and the tyre's torques other than the brake ``T_o = f R_g + T_spring``
+        [N*m]. With these the integrator takes the first stage of a controller
+        period from the evaluation at the period's start, made before the
+        controller has set the brake torque: :func:`spin_acceleration` gives
+        ``out[11]`` for that torque.
     """
     l0 = p[I_L0]
     l1 = p[I_L1]
@@ -255,12 +298,6 @@ def derivatives(y, p, M_b, out, w, want_rate=False):
     # hub and tyre rotation
     T_spring = w[W_KTXR] * (y[3] - y[5]) + w[W_CTXR] * (omw - omt)
     T_o = f * R_g + T_spring
-    if omt > 0.0:
-        T_b = M_b
-    elif omt < 0.0:
-        T_b = -M_b
-    else:  # stuck: static brake friction up to M_b
-        T_b = min(max(T_o, -M_b), M_b)
 
     out[0] = vx
     out[1] = y[7]
@@ -273,11 +310,9 @@ def derivatives(y, p, M_b, out, w, want_rate=False):
     out[8] = a_l
     out[9] = -T_spring * w[W_INV_JW]
     out[10] = a_s
-    out[11] = (T_o - T_b) * w[W_INV_JT]
-    if not want_rate:
-        return 0.0
-    dfdw = -mu_slope_interp(sigma, w, p) * F_z * R_g * R_g / max(v_w, V_EPS)
-    return (dfdw - w[W_CTXR]) * w[W_INV_JT]
+    out[11] = spin_acceleration(T_o, omt, M_b, w)
+    rate = spin_rate(sigma, F_z, R_g, v_w, w, p) if want_rate else 0.0
+    return rate, delta, F_z, R_g, v_w, sigma, f, T_o
 
 
 @njit(cache=True)

@@ -90,11 +90,10 @@ def _fft_inplace(re, im, cos_t, sin_t):
     while size <= n:
         half = size >> 1
         step = n // size
-        for start in range(0, n, size):
-            for k in range(half):
-                wr = cos_t[k * step]
-                wi = -sin_t[k * step]
-                a = start + k
+        for k in range(half):  # the twiddle once per k, the butterflies that share it
+            wr = cos_t[k * step]
+            wi = -sin_t[k * step]
+            for a in range(k, n, size):
                 b = a + half
                 tr = wr * re[b] - wi * im[b]
                 ti = wr * im[b] + wi * re[b]

@@ -70,9 +70,8 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 from .performance import CRITERIA, N_CRIT, criteria_from_series, criteria_kernel, settings_vector
-from .model import (I_RW, N_STATE, V_EPS, derivatives, mu_interp, mu_slope_interp, prepare,
-                    slip_rate_bound,
-                    tyre_state)
+from .model import (I_RW, N_STATE, V_EPS, mu_slope_interp, prepare, rhs, slip_rate_bound,
+                    spin_acceleration)
 from .parameters import INDEX, MAX_SUBSTEPS, brake_index, pack, resolve
 
 __all__ = ["SimulationResult", "simulate", "simulate_batch", "STATUS", "COLUMNS",
@@ -143,17 +142,19 @@ def _unowned(a):
 
 
 @njit(cache=True)
-def _rk4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab):
-    derivatives(y, p, M_b, k1, tab)
+def _rk4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab, first=False):
+    """One classical RK4 step; ``first``: ``k1`` holds dy/dt at ``y`` already."""
+    if not first:
+        rhs(y, p, M_b, k1, tab, False)
     for i in range(N_STATE):
         tmp[i] = y[i] + 0.5 * h * k1[i]
-    derivatives(tmp, p, M_b, k2, tab)
+    rhs(tmp, p, M_b, k2, tab, False)
     for i in range(N_STATE):
         tmp[i] = y[i] + 0.5 * h * k2[i]
-    derivatives(tmp, p, M_b, k3, tab)
+    rhs(tmp, p, M_b, k3, tab, False)
     for i in range(N_STATE):
         tmp[i] = y[i] + h * k3[i]
-    derivatives(tmp, p, M_b, k4, tab)
+    rhs(tmp, p, M_b, k4, tab, False)
     for i in range(N_STATE):
         y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
@@ -200,8 +201,13 @@ def _etd_weights(z):
     return 0.5 * g1, e_half, f1 - 3.0 * f2 + 4.0 * f3, 2.0 * f2 - 4.0 * f3, 4.0 * f3 - f2
 
 
+# the right-hand side compiled into the exponential step itself (numba's inlining): a call
+# passes its four arrays as 28 scalars, 4 % of the run time
+_rhs_inline = njit(cache=True, inline="always")(rhs.py_func)
+
+
 @njit(cache=True)
-def _etd4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab):
+def _etd4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab, L=0.0, first=False):
     """One exponential RK4 step (Cox-Matthews ETDRK4) for the tyre-spin mode.
 
     The tyre speed ``omega_t`` (``y[11]``) is advanced with its local
@@ -214,8 +220,14 @@ def _etd4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab):
     rate of the friction slope. (In the fine band of the module docstring the run still
     takes the classical RK4's step limit: there the skid and lock transients, which can set
     ``lambda_max``, need the small steps for accuracy, not for stability.)
+
+    ``first``: ``k1`` holds dy/dt at ``y`` and ``L`` its linearisation already (the first
+    step of a controller period: :func:`run_packed` evaluates the right-hand side at the
+    period's start anyway, for the controller's slip and the divergence check, and the
+    step reuses it; the results are bit-identical to evaluating it again).
     """
-    L = derivatives(y, p, M_b, k1, tab, True)
+    if not first:
+        L = _rhs_inline(y, p, M_b, k1, tab, True)[0]
     c_half, e_half, w1, w23, w4 = _etd_weights(h * L)
     c_half *= h
     w0 = y[11]
@@ -224,19 +236,19 @@ def _etd4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab):
         tmp[i] = y[i] + 0.5 * h * k1[i]
     wa = c_half * n1
     tmp[11] = w0 + wa
-    derivatives(tmp, p, M_b, k2, tab)
+    _rhs_inline(tmp, p, M_b, k2, tab, False)
     na = k2[11] - L * wa
     for i in range(N_STATE):
         tmp[i] = y[i] + 0.5 * h * k2[i]
     wb = c_half * na
     tmp[11] = w0 + wb
-    derivatives(tmp, p, M_b, k3, tab)
+    _rhs_inline(tmp, p, M_b, k3, tab, False)
     nb = k3[11] - L * wb
     for i in range(N_STATE):
         tmp[i] = y[i] + h * k3[i]
     wc = e_half * wa + c_half * (2.0 * nb - n1)
     tmp[11] = w0 + wc
-    derivatives(tmp, p, M_b, k4, tab)
+    _rhs_inline(tmp, p, M_b, k4, tab, False)
     nc = k4[11] - L * wc
     for i in range(N_STATE):
         y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
@@ -244,9 +256,10 @@ def _etd4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab):
 
 
 @njit(cache=True)
-def _record(rec, k, t, y, p, w, tyre, sig_ref, P_cmd, P_b, M_b):
-    """Write row ``k``: every column of COLUMNS, or the LEAN_COLUMNS the criteria need."""
-    delta, F_z, R_g, v_w, sigma = tyre
+def _record(rec, k, t, y, tyre, sig_ref, P_cmd, P_b, M_b):
+    """Write row ``k``: every column of COLUMNS, or the LEAN_COLUMNS the criteria need;
+    ``tyre`` is ``(delta_t, F_z, R_g, v_w, sigma, f)``."""
+    delta, F_z, R_g, v_w, sigma, f = tyre
     if rec.shape[1] == N_LEAN:
         rec[k, L_T] = t
         rec[k, L_XF] = y[0]
@@ -272,7 +285,7 @@ def _record(rec, k, t, y, p, w, tyre, sig_ref, P_cmd, P_b, M_b):
     rec[k, C_OMT] = y[11]
     rec[k, C_OMW] = y[9]
     rec[k, C_FZ] = F_z
-    rec[k, C_FX] = mu_interp(sigma, w, p) * F_z
+    rec[k, C_FX] = f
     rec[k, C_DELTA] = delta
 
 
@@ -354,10 +367,11 @@ def run_packed(p, rec):
     status = ST_TMAX
     steps = 0
     rows = 0
-    tyre = tyre_state(y, p)  # then carried over from the divergence check of each period
+    # dy/dt at the state, without the brake's part (set once the controller has run): the
+    # tyre quantities for the controller and the record, and the first stage of the period
+    L, delta, F_z, R_g, v_w, sigma, f, T_o = rhs(y, p, 0.0, k1, tab, etd)
     for k in range(n_max):
         t = k * dtc
-        delta, F_z, R_g, v_w, sigma = tyre
         if k >= k_start:
             # 1. target (Eq. 20)
             if k >= k_brake:
@@ -411,7 +425,7 @@ def run_packed(p, rec):
                 M_b = min(max(M_b, k_1 * dp), k_2 * dp, M_sm)
             else:
                 M_b = min(k_1 * dp, M_sm)
-        _record(rec, k, t, y, p, tab, tyre, sig_ref, P_cmd, P_b, M_b)
+        _record(rec, k, t, y, (delta, F_z, R_g, v_w, sigma, f), sig_ref, P_cmd, P_b, M_b)
         rows = k + 1
         if k > 0 and y[6] < p[I_VSTOP]:
             status = ST_OK if k > k_brake else ST_NOBRAKE
@@ -423,6 +437,7 @@ def run_packed(p, rec):
             break
         # integrate over [t, t + dtc] with M_b held
         rate = slip_rate_bound(F_z, R_g, v_w, p)
+        k1[11] = spin_acceleration(T_o, y[11], M_b, tab)  # the first stage, now M_b is set
         # etd4: the exponential step and its limit, except in the fine band (wheel speed
         # between etd_fine_low and etd_fine_speed, slip near or past the friction peak)
         fine = (etd and v_w <= p[I_EFS] and v_w >= p[I_EFL]
@@ -432,12 +447,12 @@ def run_packed(p, rec):
         n_sub = int(math.ceil(dtc / h_lim - 1e-9))
         n_sub = min(max(n_sub, 1), MAX_SUBSTEPS)
         h = dtc / n_sub
-        for _ in range(n_sub):
+        for j in range(n_sub):
             om_before = y[11]
             if etd:
-                _etd4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab)
+                _etd4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab, L, j == 0)
             else:
-                _rk4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab)
+                _rk4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab, j == 0)
             if M_b > 0.0 and om_before >= 0.0 and y[11] < 0.0:
                 y[11] = 0.0
         steps += n_sub
@@ -448,10 +463,11 @@ def run_packed(p, rec):
         if not ok:
             status = ST_DIV
             break
-        tyre = tyre_state(y, p)
-        if abs(y[2]) > 1.0 or tyre[0] > p[I_RW]:
+        L, delta, F_z, R_g, v_w, sigma, f, T_o = rhs(y, p, 0.0, k1, tab, etd)
+        if abs(y[2]) > 1.0 or delta > p[I_RW]:
             status = ST_DIV
-            _record(rec, k + 1, t + dtc, y, p, tab, tyre, sig_ref, P_cmd, P_b, M_b)
+            _record(rec, k + 1, t + dtc, y, (delta, F_z, R_g, v_w, sigma, f), sig_ref, P_cmd,
+                    P_b, M_b)
             rows = k + 2
             break
     # the owners of the unowned views, used here so that they live to this point

@@ -1,0 +1,124 @@
+"""Before/after of a code change: the simulator of another git revision against this tree.
+
+Run: ``.venv/bin/python bench/bench_revisions.py [REVISION]`` (default ``HEAD``, i.e. the
+working tree's uncommitted change; give e.g. ``HEAD~1`` after committing). The package of
+``REVISION`` is exported to a temporary folder under another name and imported beside this
+tree's, so both run in one process, interleaved: the ratios hold whatever the host's load
+(on this VM the absolute times drift by up to 50 % from minute to minute). Measured:
+
+1. the study's baseline run (full record, the kernel only, one core) for each integrator;
+2. DOE-like batches with criteria, 400 runs in batches of 80 (NSGA-II's population) on all
+   threads;
+3. whether the criteria of the 13 published designs on dry, wet and icy are bit-identical
+   (a change meant to be a pure speed-up must say ``identical``).
+"""
+
+import argparse
+import importlib
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+MODEL = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["model"]
+
+
+def export(revision: str, where: Path) -> str:
+    """Write ``src/gearwalk`` of ``revision`` to ``where/gearwalk_rev`` and return its name."""
+    name = "gearwalk_rev"
+    pkg = where / name
+    pkg.mkdir(parents=True)
+    tar = subprocess.run(["git", "-C", str(ROOT), "archive", revision, "src/gearwalk"],
+                         check=True, capture_output=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(pkg), "--strip-components=2"], input=tar,
+                   check=True)
+    return name
+
+
+def per_run(mods, reps):
+    cpu = sorted(os.sched_getaffinity(0))[-1]
+    cpus = os.sched_getaffinity(0)
+    os.sched_setaffinity(0, {cpu})
+    kernels = {}
+    for label, m in mods.items():
+        for integ in ("etd4", "rk4"):
+            prm = m.parameters.resolve({**MODEL, "integrator": integ})
+            p = m.parameters.pack(prm)
+            rec = np.empty((m.simulation.n_rows(prm), m.simulation.N_COL))
+            m.simulation.run_packed(p, rec)
+            kernels[(label, integ)] = (m.simulation.run_packed, p, rec)
+    ts = {k: [] for k in kernels}
+    for _ in range(reps):
+        for k, (f, p, rec) in kernels.items():
+            t = time.perf_counter()
+            f(p, rec)
+            ts[k].append(time.perf_counter() - t)
+    os.sched_setaffinity(0, cpus)
+    med = {k: statistics.median(v) for k, v in ts.items()}
+    print(f"\n1. baseline run, kernel only, cpu {cpu}, median of {reps} interleaved")
+    for integ in ("etd4", "rk4"):
+        a, b = med[("before", integ)], med[("after", integ)]
+        print(f"  {integ}: before {1e3 * a:.2f} ms, after {1e3 * b:.2f} ms, after/before "
+              f"{b / a:.3f}")
+
+
+def batches(mods, reps):
+    rng = np.random.default_rng(0)
+    sets = [{"K_p": float(rng.uniform(10, 2000)), "K_I": float(rng.uniform(0, 3000)),
+             "K_D": float(rng.uniform(0, 30))} for _ in range(400)]
+    for m in mods.values():
+        m.simulate_batch(sets[:4], base=MODEL)
+    rates = {k: [] for k in mods}
+    for _ in range(reps):
+        for label, m in mods.items():
+            t = time.perf_counter()
+            for i in range(0, len(sets), 80):
+                m.simulate_batch(sets[i:i + 80], base=MODEL)
+            rates[label].append(len(sets) / (time.perf_counter() - t))
+    med = {k: statistics.median(v) for k, v in rates.items()}
+    print(f"\n2. 400 DOE-like runs with criteria in batches of 80, all threads, median of {reps}")
+    print(f"  before {med['before']:.0f} runs/s, after {med['after']:.0f} runs/s, after/before "
+          f"{med['after'] / med['before']:.3f}")
+
+
+def identical(mods):
+    out = {}
+    for label, m in mods.items():
+        designs = importlib.import_module(m.__name__ + ".identification").published_designs()
+        sets = [{**d["overrides"], "runway": rw} for rw in ("dry", "wet", "icy")
+                for d in designs]
+        df = m.simulate_batch(sets, base=MODEL)
+        out[label] = df.drop(columns=["run_time"])
+    same = out["before"].equals(out["after"])
+    print(f"\n3. criteria of the {len(out['after'])} published-design runs: "
+          + ("identical" if same else "DIFFERENT"))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("revision", nargs="?", default="HEAD")
+    ap.add_argument("--reps", type=int, default=31)
+    args = ap.parse_args()
+    sys.path.insert(0, str(ROOT / "src"))
+    with tempfile.TemporaryDirectory() as tmp:
+        name = export(args.revision, Path(tmp))
+        sys.path.insert(0, tmp)
+        before = importlib.import_module(name)
+        import gearwalk as after
+
+        print(f"before: {args.revision} ({before.__file__}); after: this tree")
+        mods = {"before": before, "after": after}
+        per_run(mods, args.reps)
+        batches(mods, max(3, args.reps // 4))
+        identical(mods)
+
+
+if __name__ == "__main__":
+    main()
