@@ -35,8 +35,12 @@ def export(revision: str, where: Path) -> str:
     name = "gearwalk_rev"
     pkg = where / name
     pkg.mkdir(parents=True)
-    tar = subprocess.run(["git", "-C", str(ROOT), "archive", revision, "src/gearwalk"],
-                         check=True, capture_output=True).stdout
+    got = subprocess.run(["git", "-C", str(ROOT), "archive", revision, "src/gearwalk"],
+                         capture_output=True)
+    if got.returncode != 0:
+        raise SystemExit(f"revision {revision!r}: git archive failed: "
+                         f"{got.stderr.decode().strip()}")
+    tar = got.stdout
     subprocess.run(["tar", "-x", "-C", str(pkg), "--strip-components=2"], input=tar,
                    check=True)
     return name

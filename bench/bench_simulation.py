@@ -1,9 +1,9 @@
 """Benchmark of the simulator: per-run time, steps, batch throughput, accuracy, JIT, LHS.
 
 Run: ``.venv/bin/python bench/bench_simulation.py`` (``--quick`` for fewer repeats); a full
-run also writes its output to ``bench/last_run.txt``. Everything is measured in this one run on the
-study's model (``config/config.yaml``), and the integrators are compared interleaved, so the
-ratios hold whatever the host's load:
+run that completes also writes its output to ``bench/last_run.txt``. Everything is measured in
+this one run on the study's model (``config/config.yaml``), and the integrators are compared
+interleaved, so the ratios hold whatever the host's load:
 
 1. a baseline run pinned to each core: the exponential integrator (``etd4``, default), the
    same with the previous session's step rule (``etd4_band``: the small steps in every period
@@ -18,6 +18,7 @@ ratios hold whatever the host's load:
 """
 
 import argparse
+import io
 import math
 import os
 import statistics
@@ -206,27 +207,26 @@ def jit_and_lhs():
 
 
 class Tee:
-    """Standard output copied to a file."""
+    """Standard output, also kept in memory (written to ``last_run.txt`` when the run ends)."""
 
-    def __init__(self, path, stream):
-        self.file = open(path, "w")
+    def __init__(self, stream):
         self.stream = stream
+        self.kept = io.StringIO()
 
     def write(self, text):
         self.stream.write(text)
-        self.file.write(text)
+        self.kept.write(text)
 
     def flush(self):
         self.stream.flush()
-        self.file.flush()
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args()
-    if not args.quick:
-        sys.stdout = Tee(Path(__file__).with_name("last_run.txt"), sys.stdout)
+    tee = Tee(sys.stdout)
+    sys.stdout = tee
     t0 = time.perf_counter()
     gw.simulate(MODEL)
     gw.simulate_batch([{}], base=MODEL)
@@ -237,6 +237,9 @@ def main():
     throughput(100 if args.quick else 400, 2 if args.quick else 5)
     accuracy()
     jit_and_lhs()
+    sys.stdout = tee.stream
+    if not args.quick:  # only a complete, full run replaces the kept output
+        Path(__file__).with_name("last_run.txt").write_text(tee.kept.getvalue())
 
 
 if __name__ == "__main__":
