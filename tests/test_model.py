@@ -5,7 +5,10 @@ import pytest
 import sympy as sp
 
 from gearwalk import model
-from gearwalk.parameters import INDEX, pack, resolve
+from gearwalk.parameters import INDEX, RUNWAYS, pack, resolve
+
+RUNWAY_DCB = RUNWAYS
+RUNWAY_SLOPE0 = {k: D * C * B for k, (D, C, B) in RUNWAYS.items()}
 
 
 def _lagrange_residual(kappa):
@@ -125,32 +128,91 @@ def test_locked_wheel_does_not_spin_backwards():
     assert p[INDEX["M_sm"]] > 0
 
 
-def test_returned_spin_rate_is_the_tyre_speed_derivative():
-    # derivatives() returns d(omega_t')/d(omega_t), the linearisation the exponential
-    # integrator treats exactly; check it against central differences at random states
+def _jacobian(y, p, M_b, tab, cols):
+    out = {}
+    for j in cols:
+        h = 1e-6 * max(1.0, abs(y[j]))
+        yp, ym = y.copy(), y.copy()
+        yp[j] += h
+        ym[j] -= h
+        op, om = np.empty(12), np.empty(12)
+        model.derivatives(yp, p, M_b, op, tab)
+        model.derivatives(ym, p, M_b, om, tab)
+        out[j] = (op - om) / (2 * h)
+    return out
+
+
+def test_slip_mode_linearisation_is_the_friction_part_of_the_jacobian():
+    # rhs_linearised() writes the stiff slip mode's rank-one linearisation a b^T that the
+    # exponential integrator treats exactly: a = dy'/df, b = df/dy. F(y) = G(y) + a(y) f(y)
+    # with a depending on positions only, so for the velocity columns (x_f', lambda', s',
+    # omega_t) the Jacobian minus the frictionless one is exactly a * b_j; and below the
+    # friction peak mu = b . a is the Jacobian's stiffest eigenvalue (the tyre's rate and the
+    # wheel centre's share)
     rng = np.random.default_rng(5)
+    idx_a = {6: model.AB_A6, 7: model.AB_A7, 8: model.AB_A8, 10: model.AB_A10,
+             11: model.AB_A11}
+    idx_b = {6: model.AB_B6, 8: model.AB_B8, 10: model.AB_B10, 11: model.AB_B11}
+    n_eig = 0
     for runway in ("dry", "wet", "icy"):
-        params = resolve({"runway": runway})
-        p = pack(params)
-        tab = model.prepare(p)
+        p = pack(resolve({"runway": runway}))
+        p0 = pack(resolve({"runway": "frictionless"}))
+        tab, tab0 = model.prepare(p), model.prepare(p0)
         for _ in range(20):
             y = np.zeros(12)
-            y[1] = rng.uniform(0.02, 0.06)
             y[2] = rng.uniform(-0.05, 0.1)
             y[4] = rng.uniform(0.0, 0.2)
-            y[6] = rng.uniform(2.0, 77.0)
+            c, L = np.cos(y[2]), 0.68 + 0.33 + 0.67
+            y[1] = y[4] * c - L * (c - 1.0) + rng.uniform(0.01, 0.04)  # tyre in contact
+            y[6] = rng.uniform(1.0, 77.0) if rng.random() < 0.5 else rng.uniform(1.0, 8.0)
+            y[8] = rng.uniform(-0.5, 0.5)
+            y[10] = rng.uniform(-0.3, 0.3)
             y[9] = y[11] = rng.uniform(0.5, 1.0) * y[6] / 0.36
-            out = np.empty(12)
-            L = model.derivatives(y, p, 10000.0, out, tab, True)
-            h = 1e-5 * y[11]
-            yp, ym = y.copy(), y.copy()
-            yp[11] += h
-            ym[11] -= h
-            op, om = np.empty(12), np.empty(12)
-            model.derivatives(yp, p, 10000.0, op, tab)
-            model.derivatives(ym, p, 10000.0, om, tab)
-            fd = (op[11] - om[11]) / (2 * h)
-            assert L == pytest.approx(fd, rel=2e-3, abs=1e-3 * abs(L) + 1e-6)
+            if rng.random() < 0.5:  # a slip on the steep side of the curve
+                R_g, v_w = model.tyre_state(y, p)[2:4]
+                y[9] = y[11] = v_w * (1.0 - rng.uniform(-0.01, 0.03)) / R_g
+            ab = np.empty(model.N_AB)
+            mu = model.rhs_linearised(y, p, 10000.0, np.empty(12), tab, ab)[0]
+            a = np.zeros(12)
+            for i, k in idx_a.items():
+                a[i] = ab[k]
+            assert a[11] > 0.0  # a turning tyre: friction spins it up
+            J = _jacobian(y, p, 10000.0, tab, idx_b)
+            J0 = _jacobian(y, p0, 10000.0, tab0, idx_b)
+            # b takes dmu/dsigma from the table's linear interpolation of the nodes' exact
+            # slopes, which differs from the derivative of its cubic Hermite mu by up to
+            # 1e-3 of the curve's largest slope (measured 6e-4): the tolerance is that
+            sigma = model.tyre_state(y, p)[4]
+            local = abs(model.mu_slope_interp(sigma, tab, p))
+            slack = 2e-3 * RUNWAY_SLOPE0[runway] / max(local, 1e-6 * RUNWAY_SLOPE0[runway])
+            for j, k in idx_b.items():
+                np.testing.assert_allclose(J[j] - J0[j], a * ab[k], rtol=0,
+                                           atol=slack * np.abs(a * ab[k]).max() + 1e-9)
+            assert mu == pytest.approx(sum(a[i] * ab[k] for i, k in idx_b.items()), rel=1e-12)
+            if (model.dmu_dsigma(sigma, *RUNWAY_DCB[runway]) > 0.5 * RUNWAY_SLOPE0[runway]
+                    and mu < -3000.0):  # stiff: well apart from the strut and hub modes
+                full = np.zeros((12, 12))
+                Jall = _jacobian(y, p, 10000.0, tab, range(12))
+                for j in range(12):
+                    full[:, j] = Jall[j]
+                lam = min(np.linalg.eigvals(full).real)
+                assert mu == pytest.approx(lam, rel=0.02)  # the stiffest mode is the slip's
+                assert mu < 1.03 * (J[11][11] - J0[11][11])  # and beyond the tyre's share
+                n_eig += 1
+    assert n_eig >= 10
+
+
+def test_slip_mode_of_a_stuck_tyre_held_by_the_brake_does_not_turn_it():
+    p = pack(resolve())
+    tab = model.prepare(p)
+    y = np.zeros(12)
+    y[1], y[4], y[6] = 0.17, 0.14, 30.0  # tyre at rest, friction torque below the brake's
+    ab = np.empty(model.N_AB)
+    out = np.empty(12)
+    model.rhs_linearised(y, p, 25000.0, out, tab, ab)
+    assert out[11] == 0.0 and ab[model.AB_A11] == 0.0
+    model.rhs_linearised(y, p, 0.0, out, tab, ab)  # no brake: the friction turns it
+    assert out[11] > 0.0 and ab[model.AB_A11] > 0.0
 
 
 def test_period_start_evaluation_equals_the_braked_derivatives():
@@ -175,9 +237,17 @@ def test_period_start_evaluation_equals_the_braked_derivatives():
                 y[11] = om_t
                 M_b = rng.uniform(0.0, 30000.0)
                 k1, ref = np.empty(12), np.empty(12)
-                L, delta, F_z, R_g, v_w, sigma, f, T_o = model.rhs(y, p, 0.0, k1, tab, True)
+                ab, ab_ref = np.empty(model.N_AB), np.empty(model.N_AB)
+                L, delta, F_z, R_g, v_w, sigma, f, T_o = model.rhs_linearised(
+                    y, p, 0.0, k1, tab, ab)
                 k1[11] = model.spin_acceleration(T_o, y[11], M_b, tab)
-                L_ref = model.derivatives(y, p, M_b, ref, tab, True)
-                assert np.array_equal(k1, ref) and L == L_ref
+                if y[11] == 0.0 and abs(T_o) <= M_b:  # as the kernel completes it
+                    ab[model.AB_A11] = 0.0
+                L_ref = model.rhs_linearised(y, p, M_b, ref, tab, ab_ref)[0]
+                assert np.array_equal(k1, ref) and np.array_equal(ab, ab_ref)
+                plain = np.empty(12)  # the stages' evaluation: the same without the mode
+                assert model.rhs(y, p, M_b, plain, tab) == (0.0, delta, F_z, R_g, v_w, sigma,
+                                                            f, T_o)
+                assert np.array_equal(plain, ref)
                 assert (delta, F_z, R_g, v_w, sigma) == model.tyre_state(y, p)
                 assert f == model.mu_interp(sigma, tab, p) * F_z

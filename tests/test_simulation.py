@@ -223,14 +223,13 @@ def test_published_designs_match_a_fine_reference():
 
 
 def test_fine_band_rule_takes_fewer_steps_at_the_same_accuracy():
-    # etd4's fine band (the rk4 step limit only where the slip is near or past the friction
-    # peak, between etd_fine_low and etd_fine_speed) against the previous rule (every period
-    # below etd_fine_speed) and the classical RK4: fewer steps, and x_f and lambda_max of the
-    # study's baseline within 0.2 % of both
+    # etd4's fine band (the smaller step limit etd_fine_factor only where the slip is near or
+    # past the friction peak, below etd_fine_speed) against the same limit in every period
+    # below etd_fine_speed and the classical RK4: fewer steps (measured 14730 / 17514 /
+    # 25382), and x_f and lambda_max of the study's baseline within 0.2 % of both
     runs = {name: gw.simulate({**MODEL, **extra}) for name, extra in (
-        ("default", {}), ("band", {"etd_fine_low": 0.0, "etd_fine_slope": 10.0}),
-        ("rk4", {"integrator": "rk4"}))}
-    assert runs["default"].steps < 0.8 * runs["band"].steps < 0.8 * runs["rk4"].steps
+        ("default", {}), ("band", {"etd_fine_slope": 10.0}), ("rk4", {"integrator": "rk4"}))}
+    assert runs["default"].steps < 0.9 * runs["band"].steps < 0.8 * runs["rk4"].steps
     crit = {k: gw.criteria(r) for k, r in runs.items()}
     for other in ("band", "rk4"):
         for k in ("x_f", "lambda_max"):

@@ -66,6 +66,11 @@ I_KAPPA = INDEX["kappa"]
 
 N_STATE = 12
 
+# the stiff slip mode's rank-one linearisation ``A = a b^T`` (see :func:`rhs`): slots of the
+# array it is written to; ``a`` has entries 6, 7, 8, 10, 11 of the state, ``b`` 6, 8, 10, 11
+AB_A6, AB_A7, AB_A8, AB_A10, AB_A11, AB_B6, AB_B8, AB_B10, AB_B11 = range(9)
+N_AB = 9
+
 # mu(sigma) table: cubic Hermite on a uniform grid with exact slopes (error < 3e-8, i.e. < 3 mN of friction)
 MU_LO = -2.0
 MU_HI = 2.0
@@ -198,10 +203,12 @@ def derivatives(y, p, M_b, out, w, want_rate=False):
     Returns
     -------
     float
-        ``d(omega_t')/d(omega_t)`` [1/s], the local linearisation of the
-        tyre-spin equation (:func:`spin_rate`), or 0 without ``want_rate``.
+        The rate [1/s] of the stiff slip mode (:func:`rhs`, ``mu = b . a``), or 0
+        without ``want_rate``.
     """
-    return rhs(y, p, M_b, out, w, want_rate)[0]
+    if want_rate:
+        return rhs_linearised(y, p, M_b, out, w, np.empty(N_AB))[0]
+    return rhs(y, p, M_b, out, w)[0]
 
 
 @njit(cache=True)
@@ -219,36 +226,10 @@ def spin_acceleration(T_o, om_t, M_b, w):
     return (T_o - T_b) * w[W_INV_JT]
 
 
-@njit(cache=True)
-def spin_rate(sigma, F_z, R_g, v_w, w, p):
-    """``d(omega_t')/d(omega_t)`` [1/s] at a state with these tyre quantities.
-
-    The friction torque ``mu(sigma) F_z R_g`` depends on the tyre speed through the
-    slip (``d sigma / d omega_t = -R_g / max(x_w', V_EPS)``) and the hub-tyre damper
-    adds ``-c_tx R_h^2``; divided by ``J_t``. Negative below the friction peak (up to
-    ``D C B F_z R_g^2 / (x_w' J_t)`` in size), slightly positive beyond it.
-    """
-    dfdw = -mu_slope_interp(sigma, w, p) * F_z * R_g * R_g / max(v_w, V_EPS)
-    return (dfdw - w[W_CTXR]) * w[W_INV_JT]
-
-
-@njit(cache=True)
-def rhs(y, p, M_b, out, w, want_rate):
-    """:func:`derivatives`, returning with the rate what the integrator reuses.
-
-    Parameters as for :func:`derivatives` (``want_rate`` without a default).
-
-    Returns
-    -------
-    rate, delta_t, F_z, R_g, v_w, sigma, f, T_o : float
-        The rate of :func:`derivatives` (0 without ``want_rate``), the tyre
-        quantities of :func:`tyre_state`, the friction force ``f = mu F_z`` [N]
-        and the tyre's torques other than the brake ``T_o = f R_g + T_spring``
-        [N*m]. With these the integrator takes the first stage of a controller
-        period from the evaluation at the period's start, made before the
-        controller has set the brake torque: :func:`spin_acceleration` gives
-        ``out[11]`` for that torque.
-    """
+@njit(cache=True, inline="always")
+def _eom(y, p, M_b, out, w):
+    """The equations of motion (written to ``out``) and the intermediate values that the
+    rhs functions return or linearise with (inlined into each)."""
     l0 = p[I_L0]
     l1 = p[I_L1]
     l2 = p[I_L2]
@@ -311,8 +292,92 @@ def rhs(y, p, M_b, out, w, want_rate):
     out[9] = -T_spring * w[W_INV_JW]
     out[10] = a_s
     out[11] = spin_acceleration(T_o, omt, M_b, w)
-    rate = spin_rate(sigma, F_z, R_g, v_w, w, p) if want_rate else 0.0
+    return delta, F_z, R_g, v_w, sigma, f, T_o, sn, c, S, J_l, inv1, aw, M_t, m_s
+
+
+@njit(cache=True)
+def rhs(y, p, M_b, out, w):
+    """:func:`derivatives` for the integrator: ``out`` = dy/dt, and the tyre quantities.
+
+    Returns
+    -------
+    rate, delta_t, F_z, R_g, v_w, sigma, f, T_o : float
+        0 (no linearisation: :func:`rhs_linearised`), the tyre quantities of
+        :func:`tyre_state`, the friction force ``f = mu F_z`` [N] and the tyre's torques
+        other than the brake ``T_o = f R_g + T_spring`` [N*m].
+    """
+    delta, F_z, R_g, v_w, sigma, f, T_o, _, _, _, _, _, _, _, _ = _eom(y, p, M_b, out, w)
+    return 0.0, delta, F_z, R_g, v_w, sigma, f, T_o
+
+
+@njit(cache=True)
+def rhs_linearised(y, p, M_b, out, w, ab):
+    """:func:`rhs` and the stiff slip mode's linearisation.
+
+    Parameters
+    ----------
+    y, p, M_b, out, w
+        As for :func:`derivatives`.
+    ab : ndarray, shape (N_AB,)
+        The stiff slip mode's linearisation is written to it (slots ``AB_*``).
+
+    Returns
+    -------
+    rate, delta_t, F_z, R_g, v_w, sigma, f, T_o : float
+        The rate ``mu = b . a`` [1/s] of the stiff slip mode, then as :func:`rhs`: the
+        tyre quantities of :func:`tyre_state`, the friction force ``f = mu F_z`` [N] and the
+        tyre's torques other than the brake ``T_o = f R_g + T_spring`` [N*m]. With these
+        the integrator takes the first stage of a controller period from the evaluation at
+        the period's start, made before the controller has set the brake torque:
+        :func:`spin_acceleration` gives ``out[11]`` for that torque.
+
+    Notes
+    -----
+    *The stiff slip mode.* The friction force ``f(sigma)`` depends on the slip, i.e. on
+    the tyre speed ``omega_t`` and on the wheel centre's forward speed ``x_w' = x_f' +
+    s' sin(lambda) - (l0 + l1 + l2 - s) cos(lambda) lambda'``, and it acts on both: it
+    spins the tyre up (``omega_t'`` by ``R_g / J_t`` per newton) and it decelerates the
+    wheel centre (through the fuselage, the strut's rotation and its stroke). Its
+    linearisation is the rank-one matrix ``A = a b^T`` with ``b = df/dy`` (through the
+    slip: entries of ``x_f'``, ``lambda'``, ``s'``, ``omega_t``) and ``a = dy'/df`` (the
+    accelerations per newton of friction, from the closed-form solve below), and its only
+    nonzero eigenvalue ``mu = b . a`` is the slip mode's rate, ``-dmu/dsigma F_z (R_g^2 /
+    J_t + (1 - sigma) / m_eff) / x_w'``: the tyre's share and about 5-10 % more from the
+    wheel centre's effective fore-aft mass ``m_eff``. A stuck tyre held by the brake
+    (``omega_t = 0``, ``|T_o| <= M_b``) has ``a[11] = 0``.
+    """
+    delta, F_z, R_g, v_w, sigma, f, T_o, sn, c, S, J_l, inv1, aw, M_t, m_s = _eom(
+        y, p, M_b, out, w)
+    omt = y[11]
+    s = y[4]
+    # a = dy'/df: the solve above with r_x = -1, r_l = a_w c, r_s = -sin, r_z = 0
+    du = (S * aw - J_l) * c * inv1
+    ab[AB_A6] = c * du
+    ab[AB_A7] = sn * du
+    ab[AB_A8] = (M_t * aw - S) * c * inv1
+    ab[AB_A10] = -sn / m_s
+    ab[AB_A11] = 0.0 if (omt == 0.0 and abs(T_o) <= M_b) else R_g * w[W_INV_JT]
+    # b = df/dy through the slip of Eq. 10 (denominator max(x_w', V_EPS))
+    slope = mu_slope_interp(sigma, w, p) * F_z
+    if v_w > V_EPS:
+        ds_dv = omt * R_g / (v_w * v_w)
+        ds_dom = -R_g / v_w
+    else:
+        ds_dv = 1.0 / V_EPS
+        ds_dom = -R_g / V_EPS
+    ab[AB_B6] = slope * ds_dv
+    ab[AB_B8] = -slope * ds_dv * (w[W_L] - s) * c
+    ab[AB_B10] = slope * ds_dv * sn
+    ab[AB_B11] = slope * ds_dom
+    rate = slip_mode_rate(ab)
     return rate, delta, F_z, R_g, v_w, sigma, f, T_o
+
+
+@njit(cache=True)
+def slip_mode_rate(ab):
+    """``mu = b . a`` [1/s]: the rate of the stiff slip mode written by :func:`rhs`."""
+    return (ab[AB_A6] * ab[AB_B6] + ab[AB_A8] * ab[AB_B8] + ab[AB_A10] * ab[AB_B10]
+            + ab[AB_A11] * ab[AB_B11])
 
 
 @njit(cache=True)

@@ -162,19 +162,26 @@ PARAMETERS: dict[str, Spec] = {
     # numerics
     "dt": _pos(1.0e-3, "s", "largest integration step (RK4)"),
     "dt_ctrl": _pos(1.0e-3, "s", "controller period (zero-order hold)"),
-    "integrator": Spec("etd4", "-", "'etd4': RK4 with the tyre-spin mode exponential "
+    "integrator": Spec("etd4", "-", "'etd4': RK4 with the stiff slip mode exponential "
                        "(ETDRK4); 'rk4': classical RK4 (the first study's)", kind="choice",
                        choices=("etd4", "rk4")),
     "slip_step_factor": _pos(2.5, "-", "rk4 step limit h <= factor / (tyre-spin rate bound)"),
     "etd_step_factor": _pos(20.0, "-", "etd4 step limit h <= factor / (tyre-spin rate bound)"),
     "etd_fine_speed": _nonneg(8.0, "m/s", "etd4: below this wheel speed (down to "
                               "etd_fine_low) a period whose slip is near or past the friction "
-                              "peak takes the rk4 step limit (slip_step_factor)"),
-    "etd_fine_low": _nonneg(2.0, "m/s", "etd4: lower end of that fine band (below it, the "
+                              "peak takes the step limit etd_fine_factor"),
+    "etd_fine_factor": _pos(5.0, "-", "etd4 step limit h <= factor / (tyre-spin rate bound) "
+                            "in the fine band"),
+    "etd_fine_low": _nonneg(0.0, "m/s", "etd4: lower end of that fine band (below it, the "
                             "etd4 step limit again)"),
     "etd_fine_slope": Spec(0.15, "-", "etd4: 'near or past the peak' means dmu/dsigma at the "
                            "period's start below this fraction of its value at zero slip "
                            "(any value above 1: every period of the band)"),
+    "lock_slip": Spec(0.5, "-", "a braked period starting with the slip above this (a "
+                      "skid towards lock) or the tyre stuck takes steps of at most lock_step "
+                      "(both integrators; above 1: never)", low=0.0, low_open=True),
+    "lock_step": _pos(2.5e-4, "s", "largest step in such a period: the hub-tyre spring's "
+                      "stick-slip cycles (33 Hz) decide the slip the controller sees"),
     "kinetic_energy": Spec("paper", "-", "'paper': T of Eq. A.2 as printed; "
                            "'consistent': strut l^2 terms counted once",
                            kind="choice", choices=("paper", "consistent")),

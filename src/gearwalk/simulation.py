@@ -70,8 +70,9 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 from .performance import CRITERIA, N_CRIT, criteria_from_series, criteria_kernel, settings_vector
-from .model import (I_RW, N_STATE, V_EPS, mu_slope_interp, prepare, rhs, slip_rate_bound,
-                    spin_acceleration)
+from .model import (AB_A6, AB_A7, AB_A8, AB_A10, AB_A11, AB_B6, AB_B8, AB_B10, AB_B11, I_RW,
+                    N_AB, N_STATE, V_EPS, mu_slope_interp, prepare, rhs, rhs_linearised,
+                    slip_rate_bound, spin_acceleration)
 from .parameters import INDEX, MAX_SUBSTEPS, brake_index, pack, resolve
 
 __all__ = ["SimulationResult", "simulate", "simulate_batch", "STATUS", "COLUMNS",
@@ -109,6 +110,7 @@ I_V0, I_SINK, I_TB, I_VSTOP, I_TMAX = (INDEX[k] for k in ("v_0", "sink_speed", "
 I_DT, I_DTC, I_SSF, I_ESF, I_EFS, I_EFL, I_EFSL = (INDEX[k] for k in (
     "dt", "dt_ctrl", "slip_step_factor", "etd_step_factor", "etd_fine_speed", "etd_fine_low",
     "etd_fine_slope"))
+I_LSLIP, I_LSTEP, I_EFF = INDEX["lock_slip"], INDEX["lock_step"], INDEX["etd_fine_factor"]
 I_CSTART, I_SHAPE, I_BSC, I_GAIN, I_DMEAS = (INDEX[k] for k in (
     "controller_start", "target_shape", "b_scale", "gain_scale", "derivative"))
 I_KAW, I_IMIN, I_IMAX, I_DELAY, I_RUP, I_RDN = (INDEX[k] for k in (
@@ -145,114 +147,179 @@ def _unowned(a):
 def _rk4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab, first=False):
     """One classical RK4 step; ``first``: ``k1`` holds dy/dt at ``y`` already."""
     if not first:
-        rhs(y, p, M_b, k1, tab, False)
+        rhs(y, p, M_b, k1, tab)
     for i in range(N_STATE):
         tmp[i] = y[i] + 0.5 * h * k1[i]
-    rhs(tmp, p, M_b, k2, tab, False)
+    rhs(tmp, p, M_b, k2, tab)
     for i in range(N_STATE):
         tmp[i] = y[i] + 0.5 * h * k2[i]
-    rhs(tmp, p, M_b, k3, tab, False)
+    rhs(tmp, p, M_b, k3, tab)
     for i in range(N_STATE):
         tmp[i] = y[i] + h * k3[i]
-    rhs(tmp, p, M_b, k4, tab, False)
+    rhs(tmp, p, M_b, k4, tab)
     for i in range(N_STATE):
         y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
-# Taylor coefficients 1/(j + k)! of phi_1, phi_2, phi_3 (j = 0..10)
-_PHI1 = np.array([1.0 / math.factorial(j + 1) for j in range(11)])
-_PHI2 = np.array([1.0 / math.factorial(j + 2) for j in range(11)])
-_PHI3 = np.array([1.0 / math.factorial(j + 3) for j in range(11)])
+# Taylor coefficients 1/(j + 4)! of phi_4 (j = 0..10)
+_PHI4_DEG = 10
+_PHI4 = np.array([1.0 / math.factorial(j + 4) for j in range(_PHI4_DEG + 1)])
+_PHI_SMALL = 0.5  # |z| below this: Taylor polynomial (truncation < 0.5^11 / 15! = 4e-16 of phi_4)
+
+
+@njit(cache=True, inline="always")
+def _phi_up(z, f4):
+    """``(phi_1, ..., phi_4)(z)`` from ``phi_4(z)`` by the backward recurrence
+    ``phi_k = 1/k! + z phi_{k+1}`` (stable for small ``|z|``)."""
+    f3 = 1.0 / 6.0 + z * f4
+    f2 = 0.5 + z * f3
+    return 1.0 + z * f2, f2, f3, f4
+
+
+@njit(cache=True, inline="always")
+def _phi_down(z):
+    """``(phi_1, ..., phi_4)(z)`` by the forward recurrence ``phi_{k+1} = (phi_k - 1/k!)/z``
+    from ``phi_1 = expm1(z)/z``; its rounding error shrinks by ``1/|z|`` at each level, so it
+    is used for ``|z| >= _PHI_SMALL`` only."""
+    inv = 1.0 / z
+    f1 = math.expm1(z) * inv
+    f2 = (f1 - 1.0) * inv
+    f3 = (f2 - 0.5) * inv
+    return f1, f2, f3, (f3 - 1.0 / 6.0) * inv
+
+
+@njit(cache=True)
+def _phi(z):
+    """``(phi_1, phi_2, phi_3, phi_4)(z)``, ``phi_k(z) = sum_j z^j / (j + k)!``.
+
+    ``phi_1(z) = (e^z - 1)/z`` and ``phi_{k+1}(z) = (phi_k(z) - 1/k!)/z``. For ``|z| < 0.5``,
+    where that recurrence cancels, ``phi_4`` is its Taylor polynomial of degree 10 in Horner
+    form and the others follow by the backward recurrence (:func:`_phi_up`); beyond it the
+    forward recurrence (:func:`_phi_down`). Relative error below 1e-14 everywhere
+    (``tests/test_simulation.py`` holds it against mpmath).
+    """
+    if abs(z) < _PHI_SMALL:
+        f4 = _PHI4[_PHI4_DEG]
+        for j in range(_PHI4_DEG - 1, -1, -1):
+            f4 = f4 * z + _PHI4[j]
+        return _phi_up(z, f4)
+    return _phi_down(z)
 
 
 @njit(cache=True)
 def _etd_weights(z):
-    """ETDRK4 weights for ``z = h L``.
+    """The scalar weights of the rank-one ETDRK4 step for ``z = h mu``.
 
-    Returns ``(c_half, e_half, w1, w23, w4)`` divided by ``h``: ``c_half =
-    phi_1(z/2)/2``, ``e_half = e^{z/2}``, ``w1 = phi_1 - 3 phi_2 + 4 phi_3``,
-    ``w23 = 2 phi_2 - 4 phi_3``, ``w4 = 4 phi_3 - phi_2``, with ``phi_1(z) =
-    (e^z - 1)/z``, ``phi_2 = (phi_1 - 1)/z``, ``phi_3 = (phi_2 - 1/2)/z``. Near
-    ``z = 0``, where these cancel, the Taylor polynomials of degree 10 are used
-    (relative error < 1e-14 for ``|z| < 0.5``); at ``z = 0`` the weights are
-    RK4's (1/6, 1/3, 1/6).
+    Returns ``(q1, q2, c1, c23, c4)``: ``q1 = phi_1(z/2)``, ``q2 = phi_2(z/2)`` (the half
+    steps) and, for the final combination, ``c1 = phi_2 - 3 phi_3 + 4 phi_4``, ``c23 = 2 phi_3
+    - 4 phi_4``, ``c4 = 4 phi_4 - phi_3`` at ``z``: for a rank-one ``A = a b^T`` with
+    ``b . a = mu``, any ``g(hA) v = g(0) v + h ((g(z) - g(0))/z) a (b . v)``, and ETDRK4's
+    ``w_1 = phi_1 - 3 phi_2 + 4 phi_3`` (``w_1(0) = 1/6``), ``w_23 = 2 phi_2 - 4 phi_3``
+    (``1/3``), ``w_4 = 4 phi_3 - phi_2`` (``1/6``) give these since ``(phi_k(z) - 1/k!)/z =
+    phi_{k+1}(z)``. At ``z`` beyond 700 (no physical state comes near: the slip mode's
+    growth past the friction peak is below 10^5 /s) ``z`` is capped so ``e^z`` stays finite.
     """
-    if abs(z) < 0.5:
-        # phi_k(z) = sum_j z^j / (j + k)!, j <= 10, in Horner form
-        zh = 0.5 * z
-        f1 = _PHI1[10]
-        f2 = _PHI2[10]
-        f3 = _PHI3[10]
-        g1 = _PHI1[10]
-        for j in range(9, -1, -1):
-            f1 = f1 * z + _PHI1[j]
-            f2 = f2 * z + _PHI2[j]
-            f3 = f3 * z + _PHI3[j]
-            g1 = g1 * zh + _PHI1[j]
-        e_half = 1.0 + zh * g1  # e^{z/2} = 1 + (z/2) phi_1(z/2)
+    z = min(z, 700.0)
+    zh = 0.5 * z
+    if abs(z) < _PHI_SMALL:  # both by Taylor, the two Horner chains side by side
+        f4 = _PHI4[_PHI4_DEG]
+        g4 = f4
+        for j in range(_PHI4_DEG - 1, -1, -1):
+            f4 = f4 * z + _PHI4[j]
+            g4 = g4 * zh + _PHI4[j]
+        _, f2, f3, f4 = _phi_up(z, f4)
+        q1, q2, _, _ = _phi_up(zh, g4)
     else:
-        em = math.expm1(0.5 * z)
-        e_half = 1.0 + em
-        inv = 1.0 / z
-        f1 = em * (2.0 + em) * inv  # (e^z - 1)/z with e^z - 1 = em (2 + em)
-        f2 = (f1 - 1.0) * inv
-        f3 = (f2 - 0.5) * inv
-        g1 = 2.0 * em * inv
-    return 0.5 * g1, e_half, f1 - 3.0 * f2 + 4.0 * f3, 2.0 * f2 - 4.0 * f3, 4.0 * f3 - f2
+        _, f2, f3, f4 = _phi_down(z)
+        q1, q2, _, _ = _phi(zh)
+    return q1, q2, f2 - 3.0 * f3 + 4.0 * f4, 2.0 * f3 - 4.0 * f4, 4.0 * f4 - f3
 
 
 # the right-hand side compiled into the exponential step itself (numba's inlining): a call
 # passes its four arrays as 28 scalars, 4 % of the run time
 _rhs_inline = njit(cache=True, inline="always")(rhs.py_func)
+_rhs_lin_inline = njit(cache=True, inline="always")(rhs_linearised.py_func)
 
 
 @njit(cache=True)
-def _etd4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab, L=0.0, first=False):
-    """One exponential RK4 step (Cox-Matthews ETDRK4) for the tyre-spin mode.
+def _etd4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab, ab, first=False):
+    """One exponential RK4 step (Cox-Matthews ETDRK4) with the stiff slip mode exact.
 
-    The tyre speed ``omega_t`` (``y[11]``) is advanced with its local
-    linearisation ``L`` (``d omega_t' / d omega_t`` at the step's start, returned
-    by :func:`gearwalk.model.derivatives`) treated exactly: ``w' = L w + N``
-    with ``w = omega_t - omega_t(t_n)`` and the remainder ``N = f - L w`` taken
-    by the RK4 stages. The eleven other components take the classical RK4 step
-    (ETDRK4's limit at ``L = 0``). The update is exact for the linearised mode
-    whatever ``h L``, so the step is no longer bound by the stiff ``1/x_w'``
-    rate of the friction slope. (In the fine band of the module docstring the run still
-    takes the classical RK4's step limit: there the skid and lock transients, which can set
-    ``lambda_max``, need the small steps for accuracy, not for stability.)
+    The linear part is the slip mode's rank-one linearisation ``A = a b^T`` at the step's
+    start (:func:`gearwalk.model.rhs`: the friction's dependence on the tyre speed *and*
+    on the wheel centre's forward speed, rate ``mu = b . a``); the rest of the right-hand
+    side (the remainder ``N(d) = F(y_n + d) - A d`` of the deviation ``d = y - y_n``) is
+    taken by the RK4 stages. With ``A`` rank-one every matrix function is a scalar one
+    (:func:`_etd_weights`), so the step costs a classical RK4 step plus a few dot products,
+    and it is exact for the linearised slip mode whatever ``h mu``: the step is not bound
+    by the stiff ``1/x_w'`` rate of the friction slope. (Exponentiating the tyre speed
+    alone, as the previous step did, leaves the wheel centre's 5-10 % share of the mode to
+    the explicit stages; at ``h mu`` of -10 to -20, reached below about 4 m/s, that share
+    drifted the slip by 10-15 % of its value per step, and the anti-skid loop, acting on
+    the drifted slip, released the brake and crept on: issue 19.)
 
-    ``first``: ``k1`` holds dy/dt at ``y`` and ``L`` its linearisation already (the first
-    step of a controller period: :func:`run_packed` evaluates the right-hand side at the
-    period's start anyway, for the controller's slip and the divergence check, and the
-    step reuses it; the results are bit-identical to evaluating it again).
+    ``first``: ``k1`` holds dy/dt at ``y`` and ``ab`` its linearisation already (the
+    first step of a controller period reuses the evaluation at the period's start).
     """
     if not first:
-        L = _rhs_inline(y, p, M_b, k1, tab, True)[0]
-    c_half, e_half, w1, w23, w4 = _etd_weights(h * L)
-    c_half *= h
-    w0 = y[11]
-    n1 = k1[11]
+        _rhs_lin_inline(y, p, M_b, k1, tab, ab)
+    # the linearisation in scalars (the work arrays share one block, so the compiler cannot
+    # keep array entries in registers across the stores to the stages)
+    a6, a7, a8, a10, a11 = ab[AB_A6], ab[AB_A7], ab[AB_A8], ab[AB_A10], ab[AB_A11]
+    b6, b8, b10, b11 = ab[AB_B6], ab[AB_B8], ab[AB_B10], ab[AB_B11]
+    mu = a6 * b6 + a8 * b8 + a10 * b10 + a11 * b11
+    q1, q2, c1, c23, c4 = _etd_weights(h * mu)
+    hh = 0.5 * h
+    g = hh * hh * q2
+    # stage a: d_a = (h/2) phi_1(hA/2) n_1
+    bn1 = b6 * k1[6] + b8 * k1[8] + b10 * k1[10] + b11 * k1[11]
+    s_a = g * bn1
     for i in range(N_STATE):
-        tmp[i] = y[i] + 0.5 * h * k1[i]
-    wa = c_half * n1
-    tmp[11] = w0 + wa
-    _rhs_inline(tmp, p, M_b, k2, tab, False)
-    na = k2[11] - L * wa
+        tmp[i] = y[i] + hh * k1[i]
+    tmp[6] += s_a * a6
+    tmp[7] += s_a * a7
+    tmp[8] += s_a * a8
+    tmp[10] += s_a * a10
+    tmp[11] += s_a * a11
+    bda = hh * bn1 + s_a * mu
+    _rhs_inline(tmp, p, M_b, k2, tab)
+    bk2 = b6 * k2[6] + b8 * k2[8] + b10 * k2[10] + b11 * k2[11]
+    bNa = bk2 - mu * bda  # b . N_a, N_a = k2 - a (b . d_a)
+    # stage b: d_b = (h/2) phi_1(hA/2) N_a
+    s_b = -hh * bda + g * bNa
     for i in range(N_STATE):
-        tmp[i] = y[i] + 0.5 * h * k2[i]
-    wb = c_half * na
-    tmp[11] = w0 + wb
-    _rhs_inline(tmp, p, M_b, k3, tab, False)
-    nb = k3[11] - L * wb
+        tmp[i] = y[i] + hh * k2[i]
+    tmp[6] += s_b * a6
+    tmp[7] += s_b * a7
+    tmp[8] += s_b * a8
+    tmp[10] += s_b * a10
+    tmp[11] += s_b * a11
+    bdb = hh * bk2 + s_b * mu
+    _rhs_inline(tmp, p, M_b, k3, tab)
+    bk3 = b6 * k3[6] + b8 * k3[8] + b10 * k3[10] + b11 * k3[11]
+    bNb = bk3 - mu * bdb
+    # stage c: d_c = e^{hA/2} d_a + (h/2) phi_1(hA/2) (2 N_b - n_1)
+    s_c = s_a + hh * q1 * bda - h * bdb + g * (2.0 * bNb - bn1)
     for i in range(N_STATE):
         tmp[i] = y[i] + h * k3[i]
-    wc = e_half * wa + c_half * (2.0 * nb - n1)
-    tmp[11] = w0 + wc
-    _rhs_inline(tmp, p, M_b, k4, tab, False)
-    nc = k4[11] - L * wc
+    tmp[6] += s_c * a6
+    tmp[7] += s_c * a7
+    tmp[8] += s_c * a8
+    tmp[10] += s_c * a10
+    tmp[11] += s_c * a11
+    bdc = h * bk3 + s_c * mu
+    _rhs_inline(tmp, p, M_b, k4, tab)
+    bNc = b6 * k4[6] + b8 * k4[8] + b10 * k4[10] + b11 * k4[11] - mu * bdc
+    # d = h (w_1 n_1 + w_23 (N_a + N_b) + w_4 N_c): RK4's sum of the N, plus the a-part
+    s_d = (-h / 6.0 * (2.0 * bda + 2.0 * bdb + bdc)
+           + h * h * (c1 * bn1 + c23 * (bNa + bNb) + c4 * bNc))
     for i in range(N_STATE):
         y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-    y[11] = w0 + h * (w1 * n1 + w23 * (na + nb) + w4 * nc)
+    y[6] += s_d * a6
+    y[7] += s_d * a7
+    y[8] += s_d * a8
+    y[10] += s_d * a10
+    y[11] += s_d * a11
 
 
 @njit(cache=True)
@@ -310,14 +377,15 @@ def run_packed(p, rec):
     """
     # one owned block for the state and the stages, used through unowned views (see
     # _unowned); `block` and `tab_owned` stay alive to the end, `p` and `rec` are the caller's
-    block = np.zeros(6 * N_STATE)
+    block = np.zeros(6 * N_STATE + N_AB)
     tab_owned = prepare(p)
     y = _unowned(block[:N_STATE])
     k1 = _unowned(block[N_STATE:2 * N_STATE])
     k2 = _unowned(block[2 * N_STATE:3 * N_STATE])
     k3 = _unowned(block[3 * N_STATE:4 * N_STATE])
     k4 = _unowned(block[4 * N_STATE:5 * N_STATE])
-    tmp = _unowned(block[5 * N_STATE:])
+    tmp = _unowned(block[5 * N_STATE:6 * N_STATE])
+    ab = _unowned(block[6 * N_STATE:])  # the slip mode's linearisation (etd4)
     tab = _unowned(tab_owned)
     p = _unowned(p)
     rec = _unowned(rec)
@@ -369,7 +437,10 @@ def run_packed(p, rec):
     rows = 0
     # dy/dt at the state, without the brake's part (set once the controller has run): the
     # tyre quantities for the controller and the record, and the first stage of the period
-    L, delta, F_z, R_g, v_w, sigma, f, T_o = rhs(y, p, 0.0, k1, tab, etd)
+    if etd:
+        L, delta, F_z, R_g, v_w, sigma, f, T_o = rhs_linearised(y, p, 0.0, k1, tab, ab)
+    else:
+        L, delta, F_z, R_g, v_w, sigma, f, T_o = rhs(y, p, 0.0, k1, tab)
     for k in range(n_max):
         t = k * dtc
         if k >= k_start:
@@ -438,19 +509,23 @@ def run_packed(p, rec):
         # integrate over [t, t + dtc] with M_b held
         rate = slip_rate_bound(F_z, R_g, v_w, p)
         k1[11] = spin_acceleration(T_o, y[11], M_b, tab)  # the first stage, now M_b is set
+        if etd and y[11] == 0.0 and abs(T_o) <= M_b:
+            ab[AB_A11] = 0.0  # a tyre held by the brake: friction does not turn it
         # etd4: the exponential step and its limit, except in the fine band (wheel speed
         # between etd_fine_low and etd_fine_speed, slip near or past the friction peak)
         fine = (etd and v_w <= p[I_EFS] and v_w >= p[I_EFL]
                 and mu_slope_interp(sigma, tab, p) < p[I_EFSL] * slope0)
-        factor = p[I_SSF] if (fine or not etd) else step_factor
+        factor = p[I_EFF] if fine else step_factor
         h_lim = min(p[I_DT], factor / rate) if rate > 0.0 else p[I_DT]
+        if M_b > 0.0 and (sigma >= p[I_LSLIP] or y[11] == 0.0):
+            h_lim = min(h_lim, p[I_LSTEP])  # a skid towards lock: stick-slip events
         n_sub = int(math.ceil(dtc / h_lim - 1e-9))
         n_sub = min(max(n_sub, 1), MAX_SUBSTEPS)
         h = dtc / n_sub
         for j in range(n_sub):
             om_before = y[11]
             if etd:
-                _etd4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab, L, j == 0)
+                _etd4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab, ab, j == 0)
             else:
                 _rk4(y, p, M_b, h, k1, k2, k3, k4, tmp, tab, j == 0)
             if M_b > 0.0 and om_before >= 0.0 and y[11] < 0.0:
@@ -463,7 +538,10 @@ def run_packed(p, rec):
         if not ok:
             status = ST_DIV
             break
-        L, delta, F_z, R_g, v_w, sigma, f, T_o = rhs(y, p, 0.0, k1, tab, etd)
+        if etd:
+            L, delta, F_z, R_g, v_w, sigma, f, T_o = rhs_linearised(y, p, 0.0, k1, tab, ab)
+        else:
+            L, delta, F_z, R_g, v_w, sigma, f, T_o = rhs(y, p, 0.0, k1, tab)
         if abs(y[2]) > 1.0 or delta > p[I_RW]:
             status = ST_DIV
             _record(rec, k + 1, t + dtc, y, (delta, F_z, R_g, v_w, sigma, f), sig_ref, P_cmd,
