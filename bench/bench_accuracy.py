@@ -13,11 +13,12 @@ model as the base for a third of the points), on every runway and a sink speed i
   or ``lambda_max`` moves by more than 1 % under either is *chaotic* (the sampled anti-skid loop's
   lock/release decisions in its last metres) and left out of the error percentiles, not of the
   status comparison (the issue's definition);
-- by the reference at half its step again (an eighth of the default): a point whose reference
-  moves by more than 1 % under its own refinement is *unconverged* (its result hangs on a
-  lock/release decision as much as a chaotic one's; a v_0 twin that happens not to flip it
-  does not make it converged). The errors are reported on the points that are neither as
-  well;
+- by the reference with ``v_0`` moved by +-1e-5 m/s and at half its step (an eighth of the
+  default): a point whose reference moves by more than 1 % under any of these or the 1e-6
+  twins is *sensitive* (its result hangs on a lock/release decision as much as a chaotic
+  one's; a 1e-6 twin that happens not to flip it does not make it converged). The errors are
+  reported on the points that are not sensitive as well, and for every point how far the
+  rule lands outside the range that the reference's family spans;
 - by each integrator rule compared (the default ``etd4``, ``rk4``, ...).
 
 It prints, per rule: status agreement with the reference, and the percentiles of
@@ -54,7 +55,8 @@ IDENT = {"P_m": (10.5, 30.0), "tau_valve": (0.0, 0.1), "sigma_m": (0.05, 0.2),
 RUNWAYS = ("dry", "wet", "icy")
 # the reference: classical RK4 at a quarter of the default step and step factor
 REFERENCE = {"integrator": "rk4", "dt": 2.5e-4, "slip_step_factor": 0.625}
-REFINED = {"integrator": "rk4", "dt": 1.25e-4, "slip_step_factor": 0.3125, "lock_step": 1.25e-4}
+REFINED = {"integrator": "rk4", "dt": 1.25e-4, "slip_step_factor": 0.3125,
+           "lock_step": 1.25e-4}
 RULES = {"etd4": {}, "rk4": {"integrator": "rk4"}}
 CHAOS_DV = 1.0e-6  # m/s
 CHAOS_TOL = 0.01
@@ -102,18 +104,31 @@ def moved(ref, others):
 
 
 def references(points):
-    """The reference's criteria and the two classes of points left out of the errors.
+    """The reference's criteria, its family of perturbed runs, and the two classes of points
+    left out of the error percentiles.
 
-    Returns ``(ref, chaotic, unconverged)``: ``chaotic`` (the issue's definition: the
-    reference moves under ``v_0 +- CHAOS_DV``), ``unconverged`` (not chaotic, but the
-    reference moves under its own refinement ``REFINED``).
+    Returns ``(ref, family, chaotic, sensitive)``: ``family`` the reference's runs at
+    ``v_0 +- CHAOS_DV``, ``v_0 +- 10 CHAOS_DV`` and at its own refinement ``REFINED``;
+    ``chaotic`` (the issue's definition) where the reference moves by more than CHAOS_TOL
+    under ``v_0 +- CHAOS_DV``; ``sensitive`` where it moves so under any of the family (a
+    lock/release decision that a 1e-6 m/s twin happens not to flip is still one).
     """
     ref = run(points, REFERENCE)
     twins = [run([{**p, "v_0": p.get("v_0", 77.0) + sign * CHAOS_DV} for p in points],
-                 REFERENCE) for sign in (1.0, -1.0)]
-    chaotic = moved(ref, twins)
-    unconverged = moved(ref, [run(points, REFINED)]) & ~chaotic
-    return ref, chaotic, unconverged
+                 REFERENCE) for sign in (1.0, -1.0, 10.0, -10.0)]
+    refined = run(points, REFINED)
+    chaotic = moved(ref, twins[:2])
+    sensitive = chaotic | moved(ref, twins[2:] + [refined])
+    return ref, [ref, *twins, refined], chaotic, sensitive
+
+
+def outside_family(family, runs, key):
+    """How far ``runs[key]`` lies outside the range the reference's family spans, relative
+    to the reference (0 inside)."""
+    vals = np.stack([f[key].to_numpy() for f in family])
+    lo, hi = vals.min(axis=0), vals.max(axis=0)
+    x = runs[key].to_numpy()
+    return np.maximum(np.maximum(lo - x, x - hi), 0.0) / np.abs(family[0][key].to_numpy())
 
 
 def errors(ref, runs):
@@ -157,13 +172,13 @@ def main(argv=None):
     points = draw_points(args.n, args.seed)
     gw.simulate_batch([points[0]])  # compile or load before timing
     t0 = time.perf_counter()
-    ref, chaotic, unconverged = references(points)
+    ref, family, chaotic, sensitive = references(points)
     say(f"{args.n} points (seed {args.seed}); reference {REFERENCE}, statuses "
         f"{ref['status'].value_counts().to_dict()}; its twins at v_0 +- {CHAOS_DV:g} m/s and "
         f"its refinement {REFINED}: {time.perf_counter() - t0:.1f} s")
     say(f"chaotic (reference moves > 1 % under v_0 +- {CHAOS_DV:g}): {int(chaotic.sum())}; "
-        f"unconverged (not chaotic, moves > 1 % under its refinement): "
-        f"{int(unconverged.sum())}")
+        f"sensitive (moves > 1 % under v_0 +- {CHAOS_DV:g} or +- {10 * CHAOS_DV:g} or its "
+        f"refinement): {int(sensitive.sum())}")
     for name, extra in args.rules.items():
         t0 = time.perf_counter()
         runs = run(points, extra)
@@ -173,7 +188,13 @@ def main(argv=None):
             f"({100.0 * status_ok.mean():.1f} %); RK4 steps per run {runs['steps'].mean():.0f}; "
             f"{dt:.1f} s for the {args.n} runs")
         say(describe("non-chaotic", ~chaotic, e_x, e_l))
-        say(describe("neither chaotic nor unconverged", ~(chaotic | unconverged), e_x, e_l))
+        say(describe("not sensitive", ~sensitive, e_x, e_l))
+        o_x, o_l = outside_family(family, runs, "x_f"), outside_family(family, runs, "lambda_max")
+        o_x, o_l = o_x[~chaotic], o_l[~chaotic]
+        say(f"    non-chaotic ({o_x.size}): outside the reference family's range by more than "
+            f"1 %: x_f {int((o_x > CHAOS_TOL).sum())}, lambda_max "
+            f"{int((o_l > CHAOS_TOL).sum())}; largest {100 * o_x.max():.2f} / "
+            f"{100 * o_l.max():.2f} %")
         bad = np.where(~status_ok | (~chaotic & ((e_x > CHAOS_TOL) | (e_l > CHAOS_TOL))))[0]
         for i in bad[:args.show]:
             p = points[i]
@@ -184,7 +205,7 @@ def main(argv=None):
             say(f"      point {i}: {runs['status'][i]} vs {ref['status'][i]}, x_f "
                 f"{runs['x_f'][i]:.1f} vs {ref['x_f'][i]:.1f}, lambda_max "
                 f"{runs['lambda_max'][i]:.5f} vs {ref['lambda_max'][i]:.5f}"
-                f"{' (unconverged)' if unconverged[i] else ''}; {desc}")
+                f"{' (sensitive)' if sensitive[i] else ''}; {desc}")
     if args.n >= 300:
         (ROOT / "bench" / "last_accuracy.txt").write_text("\n".join(out) + "\n")
     return 0

@@ -145,6 +145,12 @@ PARAMETERS: dict[str, Spec] = {
                   choices=("first_order", "second_order")),
     "omega_valve": _pos(100.0, "rad/s", "natural frequency of the second-order valve"),
     "zeta_valve": _pos(0.7, "-", "damping ratio of the second-order valve"),
+    "lag": Spec("pressure", "-", "where the unpublished first-order lag acts: 'pressure' "
+                "(the servo valve before Eq. 12: valve, tau_valve), 'torque' (the torque's "
+                "build-up after Eq. 12: tau_torque; the PID output is Eq. 12's pressure) or "
+                "'both'", kind="choice", choices=("pressure", "torque", "both")),
+    "tau_torque": _nonneg(0.0, "s", "first-order lag of the brake torque after Eq. 12 "
+                          "(lag: torque or both), 0: none (unpublished)"),
     "brake_hysteresis": Spec("play", "-", "'play': Eqs. 12-14 as printed; 'none': the rising "
                              "line k1 alone (to see the hysteresis' effect)", kind="choice",
                              choices=("play", "none")),
