@@ -40,9 +40,10 @@ import numpy as np
 import yaml
 
 import gearwalk as gw
+from gearwalk.config import study_model
 
 ROOT = Path(__file__).resolve().parents[1]
-MODEL = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["model"]
+MODEL = study_model(yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["model"])
 
 # the ranges the stages search (config/config.yaml): Table 3's DOE, Eq. 20's b, and the
 # identification forms' free values
@@ -88,7 +89,7 @@ def draw_points(n: int, seed: int = 19) -> list[dict]:
 
 def run(points, extra, threads=None):
     """Criteria of ``points`` under the integrator settings ``extra`` (a DataFrame)."""
-    return gw.simulate_batch([{**p, **extra} for p in points], threads=threads)
+    return gw.simulate_batch([{**p, **extra} for p in points], threads=threads, model=None)
 
 
 def moved(ref, others):
@@ -170,7 +171,7 @@ def main(argv=None):
         out.append(s)
 
     points = draw_points(args.n, args.seed)
-    gw.simulate_batch([points[0]])  # compile or load before timing
+    gw.simulate_batch([points[0]], model=None)  # compile or load before timing
     t0 = time.perf_counter()
     ref, family, chaotic, sensitive = references(points)
     say(f"{args.n} points (seed {args.seed}); reference {REFERENCE}, statuses "

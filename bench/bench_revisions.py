@@ -27,7 +27,16 @@ import numpy as np
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
-MODEL = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["model"]
+def _model():
+    """The study's model as overrides over the package base that both revisions know: its
+    parameter set's values (this tree's) and the config's overrides."""
+    from gearwalk import sets
+
+    cfg = dict(yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["model"])
+    return {**sets.values(cfg.pop("preset", None)), **cfg}
+
+
+MODEL = _model()
 
 
 def export(revision: str, where: Path) -> str:

@@ -36,9 +36,10 @@ import gearwalk as gw
 from gearwalk.identification import published_designs
 from gearwalk.parameters import pack, resolve
 from gearwalk.simulation import N_COL, n_rows, run_packed
+from gearwalk.config import study_model
 
 ROOT = Path(__file__).resolve().parents[1]
-MODEL = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["model"]
+MODEL = study_model(yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["model"])
 # the integrators compared: the default, the previous step rule, the first study's RK4
 KERNELS = {"etd4": {}, "etd4_band": {"etd_fine_low": 0.0, "etd_fine_slope": 10.0},
            "rk4": {"integrator": "rk4"}}

@@ -6,10 +6,14 @@ results_dir: results  # every output goes under this folder (give a trial config
 reference_data: null  # null: the paper's published numbers (gearwalk.paper); or a YAML file of
                       # your own (layout: config/reference_template.yaml), for "ours vs theirs"
 
-# Baseline model: values handed to every stage on top of the package defaults (the
-# package defaults are the first study's model; config/table2_calibration.yaml keeps it).
+# Baseline model: a named parameter set of the package (python -m gearwalk params --model NAME
+# lists one, with the source of every value), then overrides. `identified` is the form chosen
+# by `snakemake identify` (results/identification/ranking.csv), adopted into the package
+# (src/gearwalk/parameter_sets/identified.yaml), so that gearwalk.simulate(), this study and
+# its report share one baseline.
 model:
-  # Table 1 (published)
+  preset: identified
+  # Table 1 (published; the same as the set's, written here as the study's design variables)
   k_lambda: 1746000.0
   c_lambda: 13800.0
   k_tx: 1492000.0
@@ -19,23 +23,6 @@ model:
   K_D: 1.0
   P_0: 1.0
   P_x: 8.3
-  # Model form chosen by `snakemake identify` (form `identified`, ranked first on the 28
-  # published targets; results/identification/ranking.csv):
-  controller_start: touchdown  # the PID runs from t = 0, output gated until t_brake (Eq. 20's t < 1 line)
-  sigma_m: 0.15     # fixed at the paper's "about 0.15" (Section 2.2)
-  # Not published; fitted by `identify` (results/identification/forms/identified/result.json),
-  # rounded to 4 digits:
-  P_m: 10.5         # MPa, on its lower bound (> 10 MPa, the DOE's largest P_x, so that k1 < k2)
-  tau_valve: 0.04388 # s, servo-valve lag
-  N_d: 1230.0       # rad/s, derivative filter pole (weakly determined: 1000-2100 fit about equally)
-  I_min: -20.0      # MPa, integrator limits; I_min on its lower bound
-  I_max: 100.7
-  b_scale: 0.03097  # Eq. 20's pole acts as b_scale*b: b = 64 -> 2.0 rad/s, slip rising over 1-2.5 s (Section 5.1.4)
-  # Not published, fixed (not fitted):
-  M_sm: 25100.0     # N*m, Table 2's maximum torque, the same in both of the paper's models
-  J1: 18.25         # kg*m^2, m1 (2 l0)^2 / 12 (slender rod)
-  J2: 2.173         # kg*m^2, m2 l2^2 / 12
-  J_wl: 4.22        # kg*m^2, J_w + J_t
   # Operating condition (Section 2.3)
   runway: dry
   v_0: 77.0

@@ -8,10 +8,12 @@ from pathlib import Path
 import pytest
 import yaml
 
-from gearwalk.identification import evaluate_values, fixed_inertias, fixed_form
-from gearwalk.config import ConfigError, check_config
+import gearwalk as gw
+from gearwalk import sets
+from gearwalk.config import ConfigError, check_config, study_model
+from gearwalk.identification import evaluate_values, fixed_form, fixed_inertias
 from gearwalk.io import read_metadata
-from gearwalk.parameters import default_parameters, resolve
+from gearwalk.parameters import ParameterError, default_parameters, resolve
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -60,12 +62,14 @@ def _merged(*names):
     return cfg
 
 
-def test_table2_calibration_config_is_the_package_defaults():
-    # the first study's model: the package defaults, reachable as a named config
+def test_table2_calibration_config_is_the_package_base():
+    # the first study's model: the package base values, reachable as a named config and as
+    # the parameter set table2_calibration
     cfg = _merged("config.yaml", "table2_calibration.yaml")
     d = default_parameters()
-    for k, v in resolve(cfg["model"]).items():
+    for k, v in study_model(cfg["model"]).items():
         assert d[k] == v, k
+    assert resolve({}, "table2_calibration") == d
     assert fixed_inertias(d) == pytest.approx({k: d[k] for k in ("J1", "J2", "J_wl")}, rel=1e-3)
     check_config(cfg)
 
@@ -73,7 +77,7 @@ def test_table2_calibration_config_is_the_package_defaults():
 def test_study_model_is_the_identified_form_and_meets_the_targets():
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     check_config(cfg)
-    model = resolve(cfg["model"])
+    model = study_model(cfg["model"])
     assert model["P_m"] > 10.0  # the DOE's largest P_x
     form = cfg["identification"]["forms"]["identified"]
     for k, v in form["options"].items():
@@ -81,7 +85,7 @@ def test_study_model_is_the_identified_form_and_meets_the_targets():
     for k, (lo, hi) in form["free"].items():
         assert lo <= model[k] <= hi, k
     # the config's (rounded) values meet every published target
-    scores, tables, _ = evaluate_values(fixed_form("config", cfg["model"]), [{}])
+    scores, tables, _ = evaluate_values(fixed_form("config", model), [{}])
     assert scores[0]["meets"], scores[0]
     assert scores[0]["n_met"] == 28
 
@@ -108,6 +112,46 @@ def test_config_errors_name_the_key(patch, needle):
     with pytest.raises(ConfigError) as exc:
         check_config(cfg)
     assert needle in str(exc.value)
+
+
+def test_config_model_package_default_and_simulate_agree():
+    # one model: the config's model (its preset and overrides), the package's default
+    # parameter set and gearwalk.simulate() without arguments are the same parameter set
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    assert cfg["model"]["preset"] == sets.DEFAULT
+    model = study_model(cfg["model"])
+    assert model == resolve({}, sets.DEFAULT)
+    assert gw.simulate(model, model=None).params == gw.simulate().params == model
+    assert gw.simulate_batch([{}]).drop(columns="run_time").equals(
+        gw.simulate_batch([model], model=None).drop(columns="run_time"))
+
+
+def test_parameter_sets_name_a_source_for_every_value():
+    assert {"identified", "table2_calibration"} <= set(sets.available())
+    for name in sets.available():
+        ps = sets.load(name)
+        assert ps.own and all(ps.sources[k].strip() for k in ps.own), name
+        resolve({}, name)  # every set is a valid model
+    with pytest.raises(ParameterError, match="parameter set 'nope' is not known"):
+        resolve({}, "nope")
+
+
+def test_parameter_set_file_round_trip_and_bad_files(tmp_path):
+    own = {"P_m": 12.0, "controller_start": "touchdown", "I_max": None}
+    src = {k: "test" for k in own}
+    path = sets.write(tmp_path / "mine.yaml", "mine", "a test set", own, src)
+    ps = sets.read(path)
+    assert ps.own == own and ps.base == "table2_calibration"
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("values: {P_m: {value: 12.0}}\n")
+    with pytest.raises(ParameterError, match="'P_m' needs a value and a source"):
+        sets.read(bad)
+    bad.write_text("values: {P_q: {value: 1.0, source: x}}\n")
+    with pytest.raises(ParameterError, match="unknown parameter 'P_q'"):
+        sets.read(bad)
+    bad.write_text("values: {P_m: {value: -1.0, source: x}}\n")
+    with pytest.raises(ParameterError, match="'P_m': value -1.0 is out of range"):
+        sets.read(bad)
 
 
 def test_resolve_returns_plain_values():

@@ -13,9 +13,10 @@ import gearwalk as gw
 from gearwalk import model
 from gearwalk.integrator import advance, etd_weights, integrator_setup, phi, substeps
 from gearwalk.parameters import INDEX, pack, resolve
+from gearwalk.config import study_model
 
 ROOT = Path(__file__).resolve().parents[1]
-MODEL = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["model"]
+MODEL = study_model(yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["model"])
 REFERENCE = {"integrator": "rk4", "dt": 2.5e-4, "slip_step_factor": 0.625}
 
 
@@ -183,8 +184,8 @@ def test_issue_19_reproducers_stop_where_the_reference_stops():
         {**study, **dict(K_p=344.4, K_I=2175.7, K_D=1.016, N_d=2193.0, tau_valve=0.0646,
                          b=277.7, runway="icy", sink_speed=0.526, t_max=120.0)},
     ]
-    got = gw.simulate_batch(cases)
-    ref = gw.simulate_batch([{**c, **REFERENCE} for c in cases])
+    got = gw.simulate_batch(cases, model=None)  # over the package base, as in the issue
+    ref = gw.simulate_batch([{**c, **REFERENCE} for c in cases], model=None)
     assert list(got["status"]) == ["ok"] * 3 == list(ref["status"])
     np.testing.assert_allclose(got["x_f"], ref["x_f"], rtol=4e-3)
     np.testing.assert_allclose(got["lambda_max"], ref["lambda_max"], rtol=1e-3)

@@ -17,7 +17,7 @@ T_BRAKE = 1.0
 
 
 def run(**over):
-    r = gw.simulate({"t_max": 4.0, **over})
+    r = gw.simulate({"t_max": 4.0, **over}, model=None)  # over the package base
     return r, r.to_frame()
 
 

@@ -9,10 +9,11 @@ import yaml
 import gearwalk as gw
 from gearwalk.optimisation import FAILED, Problem, evaluate, optimise, references_from
 from gearwalk.pareto import nsga2_constraints, run_nsga2
+from gearwalk.config import study_model
 
 # the study's (identified) model
-MODEL = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "config.yaml")
-                       .read_text())["model"]
+MODEL = study_model(yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "config.yaml")
+                       .read_text())["model"])
 
 
 @pytest.fixture(scope="module")

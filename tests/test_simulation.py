@@ -9,6 +9,7 @@ import yaml
 import gearwalk as gw
 from gearwalk import model
 from gearwalk.parameters import pack, resolve
+from gearwalk.config import study_model
 
 
 def test_static_equilibrium_without_braking():
@@ -47,8 +48,8 @@ def test_energy_is_conserved_without_friction_and_damping():
 
 
 CASES = [(rw, v) for rw in ("dry", "wet", "icy") for v in (0.5, 1.0, 2.0)]
-MODEL = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "config.yaml")
-                       .read_text())["model"]  # the study's (identified) model
+MODEL = study_model(yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "config.yaml")
+                       .read_text())["model"])  # the study's (identified) model
 
 
 @pytest.mark.parametrize("runway,sink", CASES)
@@ -122,12 +123,14 @@ def test_no_derivative_kick_at_brake_onset():
 
 
 def test_feedforward_target_follows_eq20():
+    # on the study's model, whose target pole is b_scale b (identified)
     r = gw.simulate({"b": 10.0})
     df = r.to_frame()
     p = r.params
     t = df["t"].to_numpy()
     on = t >= p["t_brake"]
-    expect = p["sigma_m"] * (1 - np.exp(-10.0 * (t[on] - p["t_brake"])))
+    pole = 10.0 * p["b_scale"]
+    expect = p["sigma_m"] * (1 - np.exp(-pole * (t[on] - p["t_brake"])))
     assert np.allclose(df["sigma_ref"].to_numpy()[on], expect)
     assert gw.criteria(r)["lambda_max"] < gw.criteria(gw.simulate())["lambda_max"]
 

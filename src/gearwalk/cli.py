@@ -1,4 +1,4 @@
-"""Command line: ``python -m gearwalk simulate|params|inspect ...``.
+"""Command line: ``python -m gearwalk simulate|params|sets|adopt-set|inspect ...``.
 
 Every failure (a bad parameter, an output path that cannot be written, a file
 that is not a readable gearwalk Parquet file) ends in one line ``error: ...`` on
@@ -100,17 +100,23 @@ def _plot_suffixes():
 
 
 def _cmd_simulate(args) -> int:
-    overrides = read_params_file(args.config) if args.config else {}
-    overrides.update(read_params_file(args.params) if args.params else {})
+    model = args.model
+    overrides = {}
+    for path in (args.config, args.params):  # a file's `preset:` names its parameter set
+        if path:
+            data = dict(read_params_file(path))
+            if "preset" in data:
+                model = data.pop("preset")
+            overrides.update(data)
     overrides.update(parse_set(args.set))
-    resolve(overrides)  # validate before anything is computed or written
+    resolve(overrides, model)  # validate before anything is computed or written
     out = check_output(args.out, "--out", {".parquet"}) if args.out else None
     plot = check_output(args.plot, "--plot", _plot_suffixes()) if args.plot else None
     from .io import atomic_path, write_parquet
     from .performance import CRITERIA_UNITS, criteria
     from .simulation import simulate
 
-    result = simulate(overrides)
+    result = simulate(overrides, model=model)
     crit = criteria(result)
     if args.json:
         print(json.dumps(crit, indent=2))
@@ -131,7 +137,7 @@ def _cmd_simulate(args) -> int:
         with atomic_path(out) as tmp:
             write_parquet(result.to_frame(), tmp,
                           metadata={"parameters": result.params, "criteria": crit,
-                                    "status": result.status})
+                                    "status": result.status, "parameter_set": model})
             draw()
     else:
         draw()
@@ -139,17 +145,63 @@ def _cmd_simulate(args) -> int:
 
 
 def _cmd_params(args) -> int:
-    from .parameters import allowed
+    from . import sets
+    from .parameters import BASE_SOURCES, allowed
 
-    rows = [(k, s.unit, "none" if s.default is None else str(s.default), allowed(s),
-             s.description) for k, s in PARAMETERS.items()]
+    chain, name = [], args.model
+    while name:  # the set and the sets it is layered on, nearest first
+        chain.append(sets.load(name))
+        name = chain[-1].base
+
+    def value_source(k, spec):
+        for ps in chain:
+            if k in ps.own:
+                return ps.own[k], f"{ps.name}: {ps.sources[k]}"
+        return spec.default, BASE_SOURCES[k]
+
+    rows = []
+    for k, spec in PARAMETERS.items():
+        v, src = value_source(k, spec)
+        rows.append((k, spec.unit, "none" if v is None else str(v), allowed(spec),
+                     spec.description, src))
+    keys = ("name", "unit", "value", "allowed", "description", "source")
     if args.json:
-        print(json.dumps([dict(zip(("name", "unit", "default", "allowed", "description"), r))
-                          for r in rows], indent=1))
+        print(json.dumps({"parameter_set": args.model,
+                          "parameters": [dict(zip(keys, r)) for r in rows]}, indent=1))
         return 0
+    print(f"parameter set: {args.model or 'none (the package base values)'}"
+          + (f" -- {chain[0].description}" if chain else ""))
     w = [max(len(r[i]) for r in rows) for i in range(4)]
     for r in rows:
-        print(f"{r[0]:<{w[0]}}  {r[1]:<{w[1]}}  {r[2]:>{w[2]}}  {r[3]:<{w[3]}}  {r[4]}")
+        print(f"{r[0]:<{w[0]}}  {r[1]:<{w[1]}}  {r[2]:>{w[2]}}  {r[3]:<{w[3]}}  {r[4]}"
+              + (f"  [{r[5]}]" if args.sources else ""))
+    return 0
+
+
+def _cmd_sets(args) -> int:
+    from . import sets
+
+    for name in sets.available():
+        ps = sets.load(name)
+        default = " (default)" if name == sets.DEFAULT else ""
+        print(f"{name}{default}: {ps.description}; {len(ps.own)} values over "
+              f"{ps.base or 'the package base values'}")
+    return 0
+
+
+def _cmd_adopt(args) -> int:
+    import shutil
+
+    from . import sets
+
+    ps = sets.read(args.path)  # checked: known parameters, allowed values, every source
+    name = args.name or ps.name
+    dest = sets._folder() / f"{name}.yaml"
+    if not os.access(dest.parent, os.W_OK):
+        raise CliError(f"cannot write {dest} (permission denied): adopt in a source checkout")
+    shutil.copyfile(args.path, dest)
+    sets.load.cache_clear()
+    print(f"adopted {args.path} as parameter set {name!r} ({dest}); review and commit it")
     return 0
 
 
@@ -196,9 +248,12 @@ def main(argv=None) -> int:
     ap.add_argument("--version", action="version", version=f"gearwalk {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
     sp = sub.add_parser("simulate", help="simulate one landing and print its criteria")
+    sp.add_argument("--model", default="identified", metavar="SET",
+                    help="the named parameter set to start from (python -m gearwalk sets); "
+                         "default: identified, the study's model")
     sp.add_argument("--config", metavar="FILE",
-                    help="start from a study config's model: section (e.g. config/config.yaml, "
-                         "the identified model); default: the package defaults")
+                    help="start from a study config's model: section (its preset and "
+                         "overrides, e.g. config/config.yaml), over --model")
     sp.add_argument("--params", metavar="FILE",
                     help="parameter values from a YAML file ({name: value}, or a config's model:), "
                          "over --config")
@@ -207,15 +262,25 @@ def main(argv=None) -> int:
     sp.add_argument("--out", help="save the time series to this Parquet file")
     sp.add_argument("--plot", help="save a Fig. 4-style plot (PNG, SVG, PDF, ...)")
     sp.add_argument("--json", action="store_true", help="print the criteria as JSON")
-    pp = sub.add_parser("params", help="list every parameter: unit, default, allowed range")
+    pp = sub.add_parser("params", help="list every parameter: unit, value, allowed range")
+    pp.add_argument("--model", default="identified", metavar="SET",
+                    help="the values of this parameter set (default: identified)")
+    pp.add_argument("--sources", action="store_true", help="with the source of each value")
     pp.add_argument("--json", action="store_true", help="as JSON")
+    sub.add_parser("sets", help="list the named parameter sets the package ships")
+    ap_ = sub.add_parser("adopt-set", help="copy a parameter set file (e.g. the "
+                         "identification's results/identification/parameter_set.yaml) into "
+                         "the package")
+    ap_.add_argument("path")
+    ap_.add_argument("--name", help="the set's name (default: the file's name: field)")
     ip = sub.add_parser("inspect", help="print a Parquet file's schema, metadata and summary")
     ip.add_argument("path")
     ip.add_argument("--full", action="store_true", help="all metadata and rows of the summary")
     args = ap.parse_args(argv)
     from .io import ResultFileError
 
-    commands = {"simulate": _cmd_simulate, "params": _cmd_params, "inspect": _cmd_inspect}
+    commands = {"simulate": _cmd_simulate, "params": _cmd_params, "sets": _cmd_sets,
+                "adopt-set": _cmd_adopt, "inspect": _cmd_inspect}
     try:
         return commands[args.command](args)
     except (ParameterError, CliError, ResultFileError, OSError, ValueError) as exc:

@@ -167,6 +167,22 @@ def without_removed(config: dict) -> dict:
     return config
 
 
+def study_model(model_cfg: dict | None) -> dict:
+    """The config's ``model:`` as one complete, resolved parameter dict.
+
+    ``preset`` names the parameter set (:mod:`gearwalk.sets`; ``null`` or absent: the
+    package's base values, the first study's); every other key overrides it. The result
+    lists every parameter, so what the stages receive through ``params:`` does not depend on
+    a default anywhere else (and a change of the set's file reruns what depends on it).
+    """
+    model_cfg = dict(model_cfg or {})
+    preset = model_cfg.pop("preset", None)
+    try:
+        return resolve(model_cfg, preset)
+    except ParameterError as exc:
+        raise ConfigError(f"model: {exc}") from None
+
+
 def check_config(config: dict) -> None:
     """Check a whole study configuration; raise :class:`ConfigError` on the first fault.
 
@@ -180,11 +196,7 @@ def check_config(config: dict) -> None:
     config = without_removed(config)
     if config.get("optimisation") is not None and not config["optimisation"].get("cases"):
         raise ConfigError("optimisation.cases: every case was removed; allowed: at least one")
-    model = config.get("model", {})
-    try:
-        resolve(model)
-    except ParameterError as exc:
-        raise ConfigError(f"model: {exc}") from None
+    model = study_model(config.get("model"))
     if config.get("reference_data"):
         from .paper import load_reference
 

@@ -353,7 +353,7 @@ def evaluate_values(form: Form, values_list, tolerances=None, designs=None, thre
     """
     designs = designs or published_designs(reference)
     runs = [{**form.options, **v, **d["overrides"]} for v in values_list for d in designs]
-    df = simulate_batch(runs, threads=threads) if runs else pd.DataFrame()
+    df = simulate_batch(runs, threads=threads, model=None) if runs else pd.DataFrame()
     n = len(designs)
     scores, tables, secondaries = [], [], []
     for i in range(len(values_list)):
@@ -745,7 +745,8 @@ def ensemble_study(members: list, cases: dict, settings: dict, references: str =
         table = tables[0].assign(member=label)
         drows.append(table)
         eff = _published_effects(table)
-        baseline = simulate_batch([m["model"]], settings=criteria_settings, threads=threads).iloc[0]
+        baseline = simulate_batch([m["model"]], settings=criteria_settings, threads=threads,
+                                  model=None).iloc[0]
         refs = references_from(references, baseline, reference)
         mrows.append({"member": label, "form": m["form"], "J_all": m["J_all"], **m["values"]})
         model = resolve(m["model"])

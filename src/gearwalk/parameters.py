@@ -194,6 +194,27 @@ PARAMETERS: dict[str, Spec] = {
     "g": _pos(9.81, "m/s^2", "gravitational acceleration"),
 }
 
+# Where each base value comes from (the package's base values are the first study's model;
+# the named parameter sets of gearwalk.sets override some of them, each with its own source)
+_SOURCE_GROUPS = {
+    "Table B.1": ("l0", "l1", "l2", "M", "m1", "m2", "m_w", "J_w", "J_t", "k_s", "c_s", "k_t",
+                  "R_w", "R_h"),
+    "Table 1": ("k_lambda", "c_lambda", "k_tx", "c_tx", "K_p", "K_I", "K_D", "P_0", "P_x"),
+    "Section 2.3 (the landing case)": ("runway", "v_0", "sink_speed", "t_brake"),
+    "Eq. 20 (no feedforward filter in the baseline)": ("b",),
+    "assumed (unpublished)": ("J1", "J2", "J_wl", "P_m", "M_sm", "sigma_m", "tau_valve",
+                              "N_d"),
+    "model-form option (an unpublished reading of the paper; README, Model-form options)": (
+        "controller_start", "target_shape", "b_scale", "gain_scale", "derivative",
+        "anti_windup", "K_aw", "I_min", "I_max", "delay", "rate_up", "rate_down", "valve",
+        "omega_valve", "zeta_valve", "lag", "tau_torque", "brake_hysteresis", "slip_sensor",
+        "kinetic_energy"),
+    "physical constant": ("g",),
+}
+BASE_SOURCES = {name: src for src, names in _SOURCE_GROUPS.items() for name in names}
+for _name in PARAMETERS:  # everything else is a numerical or run setting
+    BASE_SOURCES.setdefault(_name, "numerical or run setting")
+
 # Order of the numeric vector handed to the compiled kernels: every parameter
 # except runway and kinetic_energy has a slot (a choice as its index in
 # ``choices``, an optional value as ``none_value`` when None), then derived slots:
@@ -265,13 +286,16 @@ def check_value(name: str, value, spec: Spec):
     return v
 
 
-def resolve(overrides: dict | None = None) -> dict:
+def resolve(overrides: dict | None = None, model: str | None = None) -> dict:
     """Merge ``overrides`` into the defaults and validate every value.
 
     Parameters
     ----------
     overrides : dict, optional
         ``{name: value}``; names must be keys of :data:`PARAMETERS`.
+    model : str, optional
+        A named parameter set (:mod:`gearwalk.sets`) applied before ``overrides``;
+        ``None``: the package's base values (the first study's, ``table2_calibration``).
 
     Returns
     -------
@@ -285,6 +309,10 @@ def resolve(overrides: dict | None = None) -> dict:
         inconsistent set (``P_m`` must exceed ``P_x``, which must exceed ``P_0``).
     """
     params = default_parameters()
+    if model is not None:
+        from .sets import values as set_values
+
+        params.update(set_values(model))
     for name, value in (overrides or {}).items():
         if name not in PARAMETERS:
             raise ParameterError(f"unknown parameter {name!r}; allowed: "

@@ -76,7 +76,7 @@ def grid(designs: dict, runways, sink_speeds, model: dict, settings: dict | None
     """
     cells = list(itertools.product(designs, runways, sink_speeds))
     over = [{**designs[d], "runway": rw, "sink_speed": float(v)} for d, rw, v in cells]
-    res = simulate_batch(over, base=model, settings=settings, threads=threads)
+    res = simulate_batch(over, base=model, settings=settings, threads=threads, model=None)
     out = pd.concat([pd.DataFrame(cells, columns=["design", "runway", "sink_speed"]), res], axis=1)
     log.info("grid: %d runs, status %s", len(out), out["status"].value_counts().to_dict())
     return out
@@ -88,11 +88,11 @@ def sweeps(name: str, values: dict, runways, sink_speeds, model: dict) -> pd.Dat
     base = resolve(model)
     frames = []
     for rw in runways:
-        frames.append(simulate({**model, **values, "runway": rw}).to_frame()
+        frames.append(simulate({**model, **values, "runway": rw}, model=None).to_frame()
                       .assign(design=name, sweep="runway", runway=rw,
                               sink_speed=base["sink_speed"]))
     for v in sink_speeds:
-        frames.append(simulate({**model, **values, "sink_speed": float(v)}).to_frame()
+        frames.append(simulate({**model, **values, "sink_speed": float(v)}, model=None).to_frame()
                       .assign(design=name, sweep="sink_speed", runway=base["runway"],
                               sink_speed=float(v)))
     return pd.concat(frames, ignore_index=True)

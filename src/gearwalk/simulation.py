@@ -35,6 +35,7 @@ from .integrator import advance, integrator_setup, substeps
 from .model import (AB_A11, I_RW, N_AB, N_STATE, prepare, rhs, rhs_linearised,
                     spin_acceleration)
 from .parameters import INDEX, brake_index, pack, resolve
+from .sets import DEFAULT as DEFAULT_SET
 from .performance import CRITERIA, N_CRIT, criteria_from_series, criteria_kernel, settings_vector
 
 __all__ = ["SimulationResult", "simulate", "simulate_batch", "STATUS", "COLUMNS",
@@ -314,20 +315,24 @@ def n_rows(params: dict) -> int:
     return int(math.ceil(params["t_max"] / params["dt_ctrl"])) + 1
 
 
-def simulate(overrides: dict | None = None) -> SimulationResult:
+def simulate(overrides: dict | None = None, model: str | None = DEFAULT_SET
+             ) -> SimulationResult:
     """Simulate one landing with braking.
 
     Parameters
     ----------
     overrides : dict, optional
-        Parameter values that differ from the defaults
-        (:data:`gearwalk.parameters.PARAMETERS`).
+        Parameter values that differ from the parameter set's
+        (:data:`gearwalk.parameters.PARAMETERS` lists them all).
+    model : str, optional
+        The named parameter set (:mod:`gearwalk.sets`): the study's identified model by
+        default; ``None``: the package's base values.
 
     Returns
     -------
     SimulationResult
     """
-    params = resolve(overrides)
+    params = resolve(overrides, model)
     p = pack(params)
     total = n_rows(params)
     cap = min(total, INITIAL_ROWS)
@@ -349,7 +354,8 @@ def set_threads(n: int | None):
 
 
 def simulate_batch(overrides_list, base: dict | None = None, settings: dict | None = None,
-                   threads: int | None = None) -> pd.DataFrame:
+                   threads: int | None = None, model: str | None = DEFAULT_SET
+                   ) -> pd.DataFrame:
     """Simulate many parameter sets in parallel and return their criteria.
 
     Parameters
@@ -362,6 +368,8 @@ def simulate_batch(overrides_list, base: dict | None = None, settings: dict | No
         Criteria settings (see :func:`gearwalk.performance.criteria`).
     threads : int, optional
         Worker threads (default: all cores numba sees).
+    model : str, optional
+        The named parameter set under ``base`` (:func:`simulate`).
 
     Returns
     -------
@@ -370,7 +378,7 @@ def simulate_batch(overrides_list, base: dict | None = None, settings: dict | No
         ``status``, ``steps`` (RK4 steps) and ``run_time`` (wall time of the
         run and its criteria on its worker thread [s]). A diverged or unfinished run keeps its row.
     """
-    rows = [resolve({**(base or {}), **o}) for o in overrides_list]
+    rows = [resolve({**(base or {}), **o}, model) for o in overrides_list]
     if not rows:
         return pd.DataFrame(columns=[*CRITERIA, "status", "steps", "run_time"])
     P = np.stack([pack(r) for r in rows])

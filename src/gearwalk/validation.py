@@ -67,7 +67,7 @@ def run_baseline(model: dict, settings: dict | None = None) -> tuple[SimulationR
     result : SimulationResult
     baseline : Baseline
     """
-    result = simulate(model)
+    result = simulate(model, model=None)
     return result, Baseline(result.params, result.criteria(settings))
 
 

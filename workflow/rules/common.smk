@@ -4,7 +4,7 @@ import json
 
 from snakemake.utils import min_version, validate
 
-from gearwalk.config import ConfigError, check_config, without_removed
+from gearwalk.config import ConfigError, check_config, study_model, without_removed
 
 min_version("9.0")
 
@@ -28,5 +28,7 @@ def plain(value):
     return json.loads(json.dumps(value, sort_keys=True))
 
 
-MODEL = plain(config["model"])
+# the model's preset (a named parameter set of the package) expanded with its overrides into
+# every parameter's value: a change of either reruns what depends on the model
+MODEL = plain(study_model(config["model"]))
 CRITERIA = plain(config["criteria"])

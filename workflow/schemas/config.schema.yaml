@@ -58,7 +58,9 @@ properties:
     description: YAML file of published (or measured) results to compare with; null - the paper's
   model:
     type: object
-    description: parameter overrides (names of gearwalk.parameters.PARAMETERS)
+    description: "preset: a named parameter set of the package (gearwalk.sets; null - the package's base values), then parameter overrides (names of gearwalk.parameters.PARAMETERS)"
+    properties:
+      preset: {type: [string, "null"]}
   criteria:
     type: object
     properties:

@@ -16,7 +16,7 @@ samples = read_parquet(sm.input.samples)
 rows = samples.iloc[chunk_rows(len(samples), sm.params.chunks, chunk)].reset_index(drop=True)
 names = [c for c in rows.columns if c != "sample_id"]
 t0 = time.perf_counter()
-res = simulate_batch(rows[names].to_dict("records"), base=sm.params.model,
+res = simulate_batch(rows[names].to_dict("records"), base=sm.params.model, model=None,
                      settings=sm.params.criteria, threads=sm.threads)
 elapsed = time.perf_counter() - t0
 out = pd.concat([rows, res], axis=1)

@@ -12,12 +12,12 @@ from gearwalk.validation import read_baseline
 sm = snakemake  # noqa: F821
 log = setup_logging(sm.log[0])
 baseline = read_baseline(sm.input.baseline).criteria
-frames = {"baseline": simulate(sm.params.model).to_frame()}
+frames = {"baseline": simulate(sm.params.model, model=None).to_frame()}
 tables = []
 reference = reference_from_input(sm.input.reference)
 for case, path in zip(sm.params.cases, sm.input.optima):
     opt = read_optimum(path)
-    frames[case] = simulate({**sm.params.model, **opt.variables}).to_frame()
+    frames[case] = simulate({**sm.params.model, **opt.variables}, model=None).to_frame()
     t = optimum_table(case, opt.variables, opt.criteria, baseline, reference)
     t.insert(0, "case", case)
     t["feasible"] = [True] * (len(t) - 1) + [opt.feasible]

@@ -1,0 +1,114 @@
+"""Named parameter sets: the models the package ships, each value with its source.
+
+A set is a YAML file in ``gearwalk/parameter_sets/``: ``name``, ``description``, ``base``
+(the set it is layered on, ``null`` for the package's base values, which are the first
+study's ``table2_calibration``) and ``values``: ``{parameter: {value, source}}``, where a
+source says where the value comes from (the paper's table or sentence, "identified: form X",
+"assumed: ..."). :data:`DEFAULT` (``identified``, the study's model) is what
+:func:`gearwalk.simulate` and :func:`gearwalk.simulate_batch` use unless told otherwise::
+
+    gearwalk.simulate()                                   # the study's baseline
+    gearwalk.simulate({"K_p": 500.0}, model="table2_calibration")
+    gearwalk.sets.available()                             # names of the shipped sets
+
+The identification stage writes its chosen form as a set file
+(``results/identification/parameter_set.yaml``); ``python -m gearwalk adopt-set FILE``
+copies it here, where it is reviewed and committed like any result that becomes a default.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import yaml
+
+from .parameters import PARAMETERS, ParameterError, check_value
+
+__all__ = ["DEFAULT", "ParameterSet", "available", "load", "values", "read", "write"]
+
+DEFAULT = "identified"
+_DIR = "parameter_sets"
+
+
+@dataclass(frozen=True)
+class ParameterSet:
+    """One named parameter set: its own values (over ``base``) and their sources."""
+
+    name: str
+    description: str
+    base: str | None
+    own: dict
+    sources: dict
+
+    def values(self) -> dict:
+        """Every value the set gives, its base's included (overrides over the package's
+        base values)."""
+        out = dict(load(self.base).values()) if self.base else {}
+        out.update(self.own)
+        return out
+
+
+def _folder() -> Path:
+    return Path(str(resources.files("gearwalk") / _DIR))
+
+
+def available() -> list[str]:
+    """Names of the shipped parameter sets."""
+    return sorted(p.stem for p in _folder().glob("*.yaml"))
+
+
+def read(path) -> ParameterSet:
+    """A parameter set from a YAML file (checked: known parameters, allowed values)."""
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise ParameterError(f"parameter set {str(path)!r}: cannot be read: {exc}") from None
+    if not isinstance(data, dict) or not isinstance(data.get("values"), dict):
+        raise ParameterError(f"parameter set {str(path)!r}: needs a mapping with 'values'")
+    own, sources = {}, {}
+    for name, entry in data["values"].items():
+        if name not in PARAMETERS:
+            raise ParameterError(f"parameter set {str(path)!r}: unknown parameter {name!r}")
+        if not isinstance(entry, dict) or "value" not in entry or not entry.get("source"):
+            raise ParameterError(f"parameter set {str(path)!r}: {name!r} needs a value and "
+                                 "a source")
+        own[name] = check_value(name, entry["value"], PARAMETERS[name])
+        sources[name] = str(entry["source"])
+    base = data.get("base")
+    if base is not None and base not in available():
+        raise ParameterError(f"parameter set {str(path)!r}: base {base!r} is not a shipped "
+                             f"set; allowed: {', '.join(available())} or null")
+    return ParameterSet(str(data.get("name") or path.stem), str(data.get("description", "")),
+                        base, own, sources)
+
+
+@functools.lru_cache(maxsize=None)
+def load(name: str) -> ParameterSet:
+    """The shipped parameter set ``name`` (read once per process)."""
+    if name not in available():
+        raise ParameterError(f"parameter set {name!r} is not known; allowed: "
+                             + ", ".join(available()))
+    return read(_folder() / f"{name}.yaml")
+
+
+def values(name: str | None) -> dict:
+    """The override values of the set ``name`` (``None``: none, the package's base); a
+    fresh dict."""
+    return {} if name is None else dict(load(name).values())
+
+
+def write(path, name: str, description: str, own: dict, sources: dict,
+          base: str | None = "table2_calibration") -> Path:
+    """Write a parameter set file (the identification stage's output, ``adopt-set``'s input)."""
+    missing = [k for k in own if not sources.get(k)]
+    if missing:
+        raise ParameterError(f"parameter set {name!r}: no source for {missing}")
+    data = {"name": name, "description": description, "base": base,
+            "values": {k: {"value": v, "source": sources[k]} for k, v in own.items()}}
+    path = Path(path)
+    path.write_text(yaml.safe_dump(data, sort_keys=False, width=100))
+    return path
