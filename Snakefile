@@ -25,6 +25,7 @@ rule all:
     input:
         rules.validation.output,
         expand(rules.identify_form.output, form=FORMS),
+        rules.identify_tradeoff.output if TRADEOFF else [],
         rules.identify_ensemble.output,
         rules.identify.output,
         rules.doe_sample.output,

@@ -38,24 +38,37 @@ criteria:
   f_high: 10.0
   sigma_window: 2.0
 
-# Identification (issue 8): the unpublished parts and the model-form options, fitted to
-# every published design -> response pair (Table 2 and Tables 4-7: 28 targets). Each form
-# is its options (over the package defaults, i.e. the first study's model) and its free
-# values with physically argued bounds:
+# Identification: the unpublished parts and the model-form options, fitted to the paper's
+# evidence and scored on four groups of it, each reported on its own (README,
+# Identification): A, the 28 design -> response targets of Tables 2 and 4-7 and the Table 7
+# trend; B, the 50 statements (Section 3.3's references, Section 5.1.4's amplitudes, every
+# published design feasible); C, Table 3 (contributions from a reduced Latin hypercube on the
+# candidate, per-column Spearman against the paper's); D, Fig. 6 (the baseline's dominant
+# frequencies). Each form is its options (over the package base, the first study's model)
+# and its free values with physically argued bounds:
 #   P_m [10.5, 30] MPa: above the DOE's largest P_x (10 MPa, so that k1 < k2), at most
 #     about 1.5x a 20.7 MPa (3000 psi) aircraft hydraulic supply;
 #   sigma_m [0.05, 0.2]: the rising side and peak region of Eq. 11 (dry peak 0.117, the
 #     paper: "about 0.15");
-#   tau_valve [0, 0.1] s: servo valve and brake line, tens of ms;
+#   tau_valve, tau_torque [0, 0.1] s: servo valve and brake line, the brake's torque build-up:
+#     tens of ms;
 #   N_d [10, 3000] rad/s: derivative filter below the 3142 rad/s Nyquist rate of 1 kHz;
 #   I_min [-20, 0], I_max [10, 300] MPa: integrator limits of a PID block;
 #   b_scale [0.01, 1]: 1 is Eq. 20 as printed; Section 5.1.4 ("the slip rate rises
 #     slowly from 1 s to 2.5 s" for b = 64) implies b_scale b of 2-4 rad/s, 0.03-0.06.
 identification:
   tolerances: {table2: 0.05, x_f: 0.05, lambda_max: 0.10, spearman: 0.9, ratio: 0.05}
+  evidence:           # groups C and D, and what meeting B, C and D asks
+    table3: {n: 120, seed: 3, regression: linear}
+    limits: {b_statements: 47, b_designs: 11, c_spearman: 0.6, d_hz: 2.0}
+  tradeoff:           # group A against C: the form's wind-up depth fixed, the rest refitted
+    form: torque_lag
+    parameter: I_max
+    values: [150.0, 80.0, 50.0, 30.0, 20.0, 10.0]
+    max_iterations: 6
   search:             # per form; a form may override any of these under `search:`
     screen: 150       # Latin-hypercube points (13 runs each)
-    starts: 2         # Levenberg-Marquardt refinements from the best, spread-out points
+    starts: 2         # least-squares refinements from the best, spread-out points
     spread: 0.2
     max_iterations: 12
     fd_step: 1.0e-2
@@ -70,27 +83,42 @@ identification:
       description: the first study's model fitted to all 28 targets
       options: {}
       free: {P_m: [10.5, 30.0], tau_valve: [0.0, 0.1], sigma_m: [0.05, 0.2], N_d: [10.0, 3000.0]}
-    touchdown:
-      description: PID from touchdown (output gated until t_brake), integrator limits, Eq. 20 as printed
-      options: {controller_start: touchdown}
-      free: {P_m: [10.5, 30.0], tau_valve: [0.0, 0.1], sigma_m: [0.05, 0.2], N_d: [10.0, 3000.0],
-             I_min: [-20.0, 0.0], I_max: [10.0, 300.0]}
     touchdown_scaled:
-      description: as touchdown, with Eq. 20's time scale b_scale fitted and sigma_m free
+      description: PID from touchdown (output gated until t_brake), integrator limits, Eq. 20's time scale and sigma_m free
       options: {controller_start: touchdown}
       free: {P_m: [10.5, 30.0], tau_valve: [0.0, 0.1], sigma_m: [0.05, 0.2], N_d: [10.0, 3000.0],
              I_min: [-20.0, 0.0], I_max: [10.0, 300.0], b_scale: [0.01, 1.0]}
     identified:
-      description: as touchdown_scaled with sigma_m at the paper's 0.15 (the study's model)
+      description: as touchdown_scaled with sigma_m at the paper's 0.15; the valve lag before Eq. 12 (the previous study model)
       options: {controller_start: touchdown, sigma_m: 0.15}
       free: {P_m: [10.5, 30.0], tau_valve: [0.0, 0.1], N_d: [10.0, 3000.0],
              I_min: [-20.0, 0.0], I_max: [10.0, 300.0], b_scale: [0.01, 1.0]}
       start: {P_m: 10.5, tau_valve: 0.04388, N_d: 1230.0, I_min: -20.0, I_max: 100.7,
-              b_scale: 0.03097}   # the values in model: above (a warm start)
+              b_scale: 0.03097}   # the previous study model's values (a warm start)
+    torque_lag:
+      description: "the PID output is Eq. 12's pressure, the lag acts on the torque after it (Section 2.2: 'the output of the PID controller is the braking pressure P_b acting on the brake mechanism'); PID from touchdown"
+      options: {controller_start: touchdown, sigma_m: 0.15, lag: torque}
+      free: {P_m: [10.5, 30.0], tau_torque: [0.0, 0.1], N_d: [10.0, 3000.0],
+             I_min: [-20.0, 0.0], I_max: [10.0, 300.0], b_scale: [0.01, 1.0]}
+      start: {P_m: 15.49, tau_torque: 0.04812, N_d: 2728.0, I_min: -17.45, I_max: 116.1,
+              b_scale: 0.02937}   # the lead's values (identification-leads)
+      secondary_weight: 0.1
+    torque_lag_brake:
+      description: as torque_lag with the PID from brake onset (no wind-up before t_brake)
+      options: {controller_start: brake, sigma_m: 0.15, lag: torque}
+      free: {P_m: [10.5, 30.0], tau_torque: [0.0, 0.1], N_d: [10.0, 3000.0], b_scale: [0.01, 1.0]}
+      secondary_weight: 0.1
+    both_lags:
+      description: the valve lag before Eq. 12 and the torque lag after it, two time constants; PID from touchdown
+      options: {controller_start: touchdown, sigma_m: 0.15, lag: both}
+      free: {P_m: [10.5, 30.0], tau_valve: [0.0, 0.1], tau_torque: [0.0, 0.1],
+             N_d: [10.0, 3000.0], I_min: [-20.0, 0.0], I_max: [10.0, 300.0],
+             b_scale: [0.01, 1.0]}
+      secondary_weight: 0.1
     no_hysteresis:
-      description: "diagnostic: identified without the play hysteresis of Eq. 12, fitted to the secondary statements too"
-      options: {controller_start: touchdown, sigma_m: 0.15, brake_hysteresis: none}
-      free: {P_m: [10.5, 30.0], tau_valve: [0.0, 0.1], N_d: [10.0, 3000.0],
+      description: "diagnostic: torque_lag without the play hysteresis of Eq. 12"
+      options: {controller_start: touchdown, sigma_m: 0.15, lag: torque, brake_hysteresis: none}
+      free: {P_m: [10.5, 30.0], tau_torque: [0.0, 0.1], N_d: [10.0, 3000.0],
              I_min: [-20.0, 0.0], I_max: [10.0, 300.0], b_scale: [0.01, 1.0]}
       secondary_weight: 0.1
   ensemble:           # admissible calibrations (every target met), spread out
@@ -157,6 +185,10 @@ optimisation:
     max_evaluations: 200
     xatol: 1.0e-3
     fatol: 1.0e-5
+  paper_optimiser:   # the paper's search beside ours: MATLAB's patternsearch, then fminsearch
+    constraints: [augmented_lagrangian, barrier]   # its two readings of Eqs. 15-18
+    max_evaluations: 600
+    mesh_tolerance: 1.0e-6
   cases:
     structure_feedback:
       variables:

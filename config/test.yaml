@@ -1,6 +1,9 @@
 # Small study for CI and tests: merged over config.yaml with --configfile config/test.yaml.
 identification:
   search: {screen: 6, starts: 1, max_iterations: 2}
+  evidence:
+    table3: {n: 24, seed: 3, regression: linear}
+  tradeoff: {values: [100.0, 20.0], max_iterations: 1}
   ensemble:
     members: 2
     refine: 1
@@ -34,6 +37,11 @@ optimisation:
     max_evaluations: 20
   nelder_mead:
     max_evaluations: 6
+  paper_optimiser:
+    constraints: [barrier]
+    max_evaluations: 10
+    mesh_tolerance: 1.0e-2
+    fminsearch_evaluations: 4
 nsga2:
   pop_size: 8
   generations: 3

@@ -176,7 +176,9 @@ def test_energy_never_grows_at_low_speed(runway):
 def test_issue_19_reproducers_stop_where_the_reference_stops():
     # the three runs of issue 19 that etd4 ran to t_max (the brake released and the aircraft
     # crept on, then sped up); each now stops within 0.4 % of the converged reference
-    study = dict(MODEL)
+    # the study model of issue 19's day (the previous identified form)
+    study = {"controller_start": "touchdown", "sigma_m": 0.15, "P_m": 10.5, "I_min": -20.0,
+             "I_max": 100.7, "b_scale": 0.03097}
     cases = [
         dict(J1=10.0, J2=2.0, J_wl=4.2, P_m=12.0, M_sm=25100.0, sigma_m=0.15, N_d=100.0,
              tau_valve=0.0, t_max=120.0),

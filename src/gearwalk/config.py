@@ -148,6 +148,21 @@ def check_identification(ident: dict, config: dict) -> None:
         if missing:
             raise ConfigError(f"{key}.start: needs a value for every free parameter; missing "
                               + ", ".join(missing))
+    trade = ident.get("tradeoff")
+    if trade and trade["form"] not in ident["forms"]:
+        raise ConfigError(f"identification.tradeoff.form: {trade['form']!r} is not a form; "
+                          f"allowed: {', '.join(ident['forms'])} (or tradeoff: null)")
+    if trade:
+        free = ident["forms"][trade["form"]]["free"]
+        if trade["parameter"] not in free:
+            raise ConfigError(f"identification.tradeoff.parameter: {trade['parameter']!r} is "
+                              f"not a free value of form {trade['form']}; allowed: "
+                              + ", ".join(free))
+        lo, hi = free[trade["parameter"]]
+        for v in trade["values"]:
+            if not lo <= v <= hi:
+                raise ConfigError(f"identification.tradeoff.values: {v!r} is outside "
+                                  f"{trade['parameter']}'s range [{lo}, {hi}]")
     cases = (config.get("optimisation") or {}).get("cases", {})
     for c in ident["ensemble"]["cases"]:
         if c not in cases:

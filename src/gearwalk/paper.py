@@ -40,6 +40,21 @@ TABLE3 = {
 }
 TABLE3_TOP5 = ("k_lambda", "c_lambda", "K_p", "K_I", "K_D")
 
+# Table 3's ranges (its caption; the structure's +-10 % of Table 1, Section 4.1)
+TABLE3_RANGES = {"P_0": (0.0, 2.0), "P_x": (8.0, 10.0), "K_p": (10.0, 2000.0),
+                 "K_I": (0.0, 3000.0), "K_D": (0.0, 30.0),
+                 "k_lambda": (1571400.0, 1920600.0), "c_lambda": (12420.0, 15180.0),
+                 "k_tx": (1342800.0, 1641200.0), "c_tx": (1782.0, 2178.0)}
+
+# Section 3.2, Fig. 6: the baseline's frequency content [Hz] (FFT from 2 Hz). 1.5-2.5 s: "the
+# main frequency of the excitation braking torque is 4Hz, and the frequency of the response
+# gear walk is mainly composed of 4Hz, 8Hz and 12Hz"; 8-9 s: "the braking frequency components
+# consist of 6Hz and 11Hz, which are the same as the gear walk frequency components"; Fig.
+# 6(a): "as times goes by, the frequency decreases".
+FIG6 = {"windows": ((1.5, 2.5), (8.0, 9.0)),
+        "torque": ((4.0,), (6.0, 11.0)), "gear_walk": ((4.0, 8.0, 12.0), (6.0, 11.0)),
+        "falling": True}
+
 # Tables 4-6: single-objective optima
 OPTIMA = {
     "structure_feedback": {"table": 4, "x_f": 457.5, "lambda_max": 0.066, "improvement": 10.81,

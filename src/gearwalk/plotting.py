@@ -458,3 +458,44 @@ def robust_figure(front, nominal, picks, conditions, nominal_condition, path):
     fig.suptitle("Robust design across runways and sink speeds (runway/sink speed [m/s])")
     fig.tight_layout()
     _save(fig, path)
+
+
+def tradeoff_figure(table, path, form: str = "", c_limit: float = 0.6):
+    """Fig. "A-C trade-off": the targets' fit (group A) against Table 3 (group C).
+
+    Parameters
+    ----------
+    table : DataFrame
+        :func:`gearwalk.identification.tradeoff`'s rows (one per Table 3 weight).
+    path : path-like
+        PNG to write.
+    """
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
+    a = ax[0]
+    a.plot(table["J_A"], table["gains_lambda"], "o-", color="C0")
+    for _, r in table.iterrows():
+        a.annotate(f"{r['parameter']}={r['value']:g}{'' if r['meets_A'] else ' (A missed)'}",
+                   (r["J_A"], r["gains_lambda"]), fontsize=8, xytext=(4, 4),
+                   textcoords="offset points")
+    a.axhline(32.4, color="k", ls="--", lw=0.8, label="the paper's 32.4 % (Table 3)")
+    a.axvline(1.0, color="grey", ls=":", lw=0.8, label="J_A = 1 (about the tolerance)")
+    a.set_xscale("log")
+    a.set_xlabel("J_A: mean (error / tolerance)^2 of the 28 targets")
+    a.set_ylabel(r"gains' share of $\lambda_{max}$ [%] (K_p + K_I + K_D)")
+    a.legend(fontsize=8)
+    a.grid(alpha=0.3)
+    b = ax[1]
+    cols = [c for c in table.columns if c.startswith("spearman_")]
+    for c in cols:
+        b.plot(table["J_A"], table[c], "o-", label=c.replace("spearman_", ""))
+    b.axhline(c_limit, color="k", ls="--", lw=0.8, label=f"group C asks {c_limit:g}")
+    b.set_xscale("log")
+    b.set_xlabel("J_A")
+    b.set_ylabel("Spearman against Table 3's column")
+    b.legend(fontsize=7, ncol=2)
+    b.grid(alpha=0.3)
+    par = table["parameter"].iloc[0] if len(table) else ""
+    fig.suptitle(f"The 28 targets against Table 3: form {form} with {par} fixed at each value "
+                 "and the rest refitted to the targets", fontsize=10)
+    fig.tight_layout()
+    _save(fig, path)

@@ -29,7 +29,7 @@ from numba import njit, prange, types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
-from .control import (CS_MB, N_CS, actuator, actuator_setup, brake, brake_setup,
+from .control import (N_CS, actuator, actuator_setup, brake, brake_setup,
                       measured_slip, pid, pid_setup, slip_target, target_setup)
 from .integrator import advance, integrator_setup, substeps
 from .model import (AB_A11, I_RW, N_AB, N_STATE, prepare, rhs, rhs_linearised,

@@ -1,8 +1,9 @@
-# Identification (issue 8): fit the unpublished parts and choose among model forms
-# against every published design -> response pair.
+# Identification: fit the unpublished parts and choose among model forms by the groups of
+# the paper's evidence they meet (A targets, B statements, C Table 3, D Fig. 6).
 IDENT = plain(config["identification"])
 FORMS = list(IDENT["forms"])
 IDENT_DIR = f"{RESULTS}/identification"
+TRADEOFF = IDENT.get("tradeoff")
 
 
 rule identify_form:
@@ -29,8 +30,40 @@ rule identify_form:
         form=lambda wc: IDENT["forms"][wc.form],
         search=IDENT["search"],
         tolerances=IDENT["tolerances"],
+        evidence=IDENT["evidence"],
+        criteria=CRITERIA,
     script:
         "../scripts/identify_form.py"
+
+
+rule identify_tradeoff:
+    input:
+        reference=REFERENCE,
+        result=f"{IDENT_DIR}/forms/{TRADEOFF['form'] if TRADEOFF else 'none'}/result.json",
+    output:
+        table=f"{IDENT_DIR}/tradeoff.csv",
+        figure=report(
+            f"{IDENT_DIR}/tradeoff.png",
+            caption="../report/figure.rst",
+            category="Identification",
+        ),
+    log:
+        f"{RESULTS}/logs/identify_tradeoff.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/identify_tradeoff.tsv"
+    conda:
+        ENV
+    threads: workflow.cores
+    resources:
+        mem_mb=600,
+        runtime=10,
+    params:
+        tradeoff=TRADEOFF,
+        search=IDENT["search"],
+        tolerances=IDENT["tolerances"],
+        evidence=IDENT["evidence"],
+    script:
+        "../scripts/identify_tradeoff.py"
 
 
 rule identify_ensemble:
@@ -74,8 +107,11 @@ rule identify:
         residuals=expand(f"{IDENT_DIR}/forms/{{form}}/residuals.csv", form=FORMS),
         secondary=expand(f"{IDENT_DIR}/forms/{{form}}/secondary.csv", form=FORMS),
         conclusions=rules.identify_ensemble.output.conclusions,
+        tradeoff=rules.identify_tradeoff.output.table if TRADEOFF else [],
     output:
         ranking=f"{IDENT_DIR}/ranking.csv",
+        groups=f"{IDENT_DIR}/groups.csv",
+        parameter_set=f"{IDENT_DIR}/parameter_set.yaml",
         residuals=f"{IDENT_DIR}/residuals.csv",
         study=f"{IDENT_DIR}/study_model.csv",
         summary=f"{IDENT_DIR}/summary.json",
@@ -98,5 +134,7 @@ rule identify:
         forms=FORMS,
         model=MODEL,
         tolerances=IDENT["tolerances"],
+        evidence=IDENT["evidence"],
+        criteria=CRITERIA,
     script:
         "../scripts/identify.py"

@@ -1,6 +1,7 @@
 # Single-objective optimisation (Section 5.1): the three cases, Tables 4-6 and Fig. 8.
 OPT = plain(config["optimisation"])
-OPT_SETTINGS = {k: v for k, v in OPT.items() if k != "cases"}
+OPT_SETTINGS = {k: v for k, v in OPT.items() if k not in ("cases", "paper_optimiser")}
+PAPER_OPT = OPT["paper_optimiser"]
 CASES = list(OPT["cases"])
 BASELINE_CRITERIA = f"{RESULTS}/validation/criteria.json"
 
@@ -34,10 +35,41 @@ rule optimise:
         "../scripts/optimise.py"
 
 
+# the paper's optimiser beside ours: MATLAB's patternsearch then fminsearch, emulated
+rule optimise_paper:
+    input:
+        reference=REFERENCE,
+        baseline=BASELINE_CRITERIA,
+    output:
+        history=f"{RESULTS}/optimisation/{{case}}/paper_history.parquet",
+        optimum=f"{RESULTS}/optimisation/{{case}}/paper_optimiser.json",
+    log:
+        f"{RESULTS}/logs/optimise_paper_{{case}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/optimise_paper_{{case}}.tsv"
+    wildcard_constraints:
+        case="|".join(CASES),
+    conda:
+        ENV
+    threads: workflow.cores
+    resources:
+        mem_mb=600,
+        runtime=3,
+    params:
+        case=lambda wc: OPT["cases"][wc.case],
+        paper=PAPER_OPT,
+        references=OPT["references"],
+        model=MODEL,
+        criteria=CRITERIA,
+    script:
+        "../scripts/optimise_paper.py"
+
+
 rule optima:
     input:
         reference=REFERENCE,
         optima=expand(f"{RESULTS}/optimisation/{{case}}/optimum.json", case=CASES),
+        paper=expand(f"{RESULTS}/optimisation/{{case}}/paper_optimiser.json", case=CASES),
         baseline=BASELINE_CRITERIA,
     output:
         series=f"{RESULTS}/optimisation/series.parquet",
@@ -71,3 +103,4 @@ for _case in CASES:
             f"optimise_{_case}"
         input:
             expand(rules.optimise.output, case=_case),
+            expand(rules.optimise_paper.output, case=_case),

@@ -83,6 +83,37 @@ properties:
           ratio: {type: number, exclusiveMinimum: 0}
         additionalProperties: false
       search: {$ref: "#/definitions/search"}
+      evidence:
+        type: object
+        properties:
+          table3:
+            type: object
+            properties:
+              n: {type: integer, minimum: 12}
+              seed: {type: integer, minimum: 0}
+              regression: {enum: [linear, quadratic, auto]}
+            required: [n, seed, regression]
+            additionalProperties: false
+          limits:
+            type: object
+            properties:
+              b_statements: {type: integer, minimum: 0}
+              b_designs: {type: integer, minimum: 0}
+              c_spearman: {type: number, minimum: -1, maximum: 1}
+              d_hz: {type: number, exclusiveMinimum: 0}
+            required: [b_statements, b_designs, c_spearman, d_hz]
+            additionalProperties: false
+        required: [table3, limits]
+        additionalProperties: false
+      tradeoff:
+        type: [object, "null"]
+        properties:
+          form: {type: string}
+          parameter: {type: string}
+          values: {type: array, minItems: 1, items: {type: number}}
+          max_iterations: {type: integer, minimum: 1}
+        required: [form, parameter, values, max_iterations]
+        additionalProperties: false
       forms:
         type: object
         minProperties: 1
@@ -98,6 +129,7 @@ properties:
               additionalProperties: {$ref: "#/definitions/range"}
             start: {type: object}
             secondary_weight: {type: number, minimum: 0}
+            table3_weight: {type: number, minimum: 0}
             search: {$ref: "#/definitions/search"}
           required: [free]
           additionalProperties: false
@@ -120,7 +152,7 @@ properties:
             additionalProperties: false
         required: [members, spread, refine, cases, optimisation]
         additionalProperties: false
-    required: [tolerances, search, forms, ensemble]
+    required: [tolerances, evidence, search, forms, ensemble]
     additionalProperties: false
   doe:
     type: object
@@ -165,13 +197,26 @@ properties:
       seed: {type: integer, minimum: 0}
       pattern_search: {$ref: "#/definitions/pattern_search"}
       nelder_mead: {$ref: "#/definitions/nelder_mead"}
+      paper_optimiser:
+        type: object
+        properties:
+          constraints:
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {enum: [augmented_lagrangian, barrier]}
+          max_evaluations: {type: integer, minimum: 1}
+          mesh_tolerance: {type: number, exclusiveMinimum: 0}
+          fminsearch_evaluations: {type: [integer, "null"], minimum: 1}
+        required: [constraints, max_evaluations, mesh_tolerance]
+        additionalProperties: false
       cases:
         type: object
         minProperties: 1
         propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
         additionalProperties:
           oneOf: [{$ref: "#/definitions/case"}, {type: "null"}]
-    required: [references, penalty, starts, screen, seed, pattern_search, nelder_mead, cases]
+    required: [references, penalty, starts, screen, seed, pattern_search, nelder_mead, paper_optimiser, cases]
     additionalProperties: false
   nsga2:
     type: object

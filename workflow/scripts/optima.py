@@ -1,9 +1,11 @@
-"""Tables 4-6 and Fig. 8: the three single-objective optima against the baseline."""
+"""Tables 4-6 and Fig. 8: the single-objective optima against the baseline, our optimiser's
+beside the paper's optimiser's (MATLAB's patternsearch and fminsearch, emulated) and the
+paper's published designs run on this model, each also on the wet and icy runways."""
 
 import pandas as pd
 
-from gearwalk import simulate
-from gearwalk.io import setup_logging, write_csv, write_parquet
+from gearwalk import simulate, simulate_batch
+from gearwalk.io import read_json, setup_logging, write_csv, write_parquet
 from gearwalk.optimisation import read_optimum
 from gearwalk.paper import optimum_table, reference_from_input
 from gearwalk.plotting import fig8
@@ -11,16 +13,48 @@ from gearwalk.validation import read_baseline
 
 sm = snakemake  # noqa: F821
 log = setup_logging(sm.log[0])
+model = sm.params.model
 baseline = read_baseline(sm.input.baseline).criteria
-frames = {"baseline": simulate(sm.params.model, model=None).to_frame()}
+frames = {"baseline": simulate(model, model=None).to_frame()}
 tables = []
 reference = reference_from_input(sm.input.reference)
-for case, path in zip(sm.params.cases, sm.input.optima):
+
+
+def row(source, variables, criteria, feasible):
+    return {"source": source, "x_f": criteria["x_f"],
+            "x_f_change_pct": 100.0 * (criteria["x_f"] / baseline["x_f"] - 1.0),
+            "lambda_max": criteria["lambda_max"],
+            "lambda_improvement_pct": 100.0 * (1.0 - criteria["lambda_max"]
+                                               / baseline["lambda_max"]),
+            "feasible": feasible, **variables}
+
+
+for case, path, ppath in zip(sm.params.cases, sm.input.optima, sm.input.paper):
     opt = read_optimum(path)
-    frames[case] = simulate({**sm.params.model, **opt.variables}, model=None).to_frame()
+    frames[case] = simulate({**model, **opt.variables}, model=None).to_frame()
     t = optimum_table(case, opt.variables, opt.criteria, baseline, reference)
+    t["source"] = t["source"].replace({"this model": "this model: our optimiser"})
+    t["feasible"] = [None] * (len(t) - 1) + [opt.feasible]
+    extra = []
+    published = reference.optima.get(case)
+    if published:  # the paper's design, run on this model
+        v = {k: float(x) for k, x in published["variables"].items()}
+        c = simulate_batch([{**model, **v}], model=None).iloc[0]
+        extra.append(row("this model: the paper's design", v, c, None))
+    for variant, r in read_json(ppath)["variants"].items():
+        extra.append(row(f"this model: the paper's optimiser ({variant})", r["variables"],
+                         r["criteria"], r["feasible"]))
+    t = pd.concat([t, pd.DataFrame(extra)], ignore_index=True)
     t.insert(0, "case", case)
-    t["feasible"] = [True] * (len(t) - 1) + [opt.feasible]
+    # every design of this model on the wet and icy runways (what its braking costs there)
+    names = [k for k in t.columns if k in opt.variables]
+    designs = [{k: float(r[k]) for k in names if pd.notna(r[k])} for _, r in t.iterrows()]
+    for rw in ("wet", "icy"):
+        res = simulate_batch([{**model, **d, "runway": rw} for d in designs], model=None)
+        t[f"x_f_{rw}"] = res["x_f"].to_numpy()
+        t[f"lambda_max_{rw}"] = res["lambda_max"].to_numpy()
+    first = t["source"].str.startswith(reference.name)
+    t.loc[first, [c for c in t.columns if c.endswith(("_wet", "_icy"))]] = None
     tables.append(t)
 series = pd.concat([f.assign(design=k) for k, f in frames.items()], ignore_index=True)
 write_parquet(series, sm.output.series, metadata={"stage": "optima"})

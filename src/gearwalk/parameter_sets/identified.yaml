@@ -1,15 +1,45 @@
-# The study's model: the form chosen by `snakemake identify` (results/identification/
-# ranking.csv), its values written by the stage to results/identification/parameter_set.yaml
-# and adopted here with `python -m gearwalk adopt-set`. gearwalk.simulate() uses it.
 name: identified
-description: the study's model (identification form `identified`, fitted to the 28 published targets)
+description: 'the study''s model: identification form torque_lag (the PID output is Eq. 12''s pressure,
+  the lag acts on the torque after it (Section 2.2: ''the output of the PID controller is the braking
+  pressure P_b acting on the brake mechanism''); PID from touchdown); groups met: A'
 base: table2_calibration
 values:
-  controller_start: {value: touchdown, source: "identified: form identified (the PID runs from t = 0, output gated until t_brake: Eq. 20's t < 1 line)"}
-  sigma_m: {value: 0.15, source: "Section 2.2: 'the slip rate is about 0.15 corresponding to the optimal slip rate'"}
-  P_m: {value: 10.5, source: "identified: form identified, on its lower bound"}
-  tau_valve: {value: 0.04388, source: "identified: form identified"}
-  N_d: {value: 1230.0, source: "identified: form identified (weakly determined: 1000-2100 fit about equally)"}
-  I_min: {value: -20.0, source: "identified: form identified, on its lower bound"}
-  I_max: {value: 100.7, source: "identified: form identified"}
-  b_scale: {value: 0.03097, source: "identified: form identified (Section 5.1.4: the slip rises slowly from 1 s to 2.5 s for b = 64)"}
+  controller_start:
+    value: touchdown
+    source: 'fixed in form torque_lag: the PID output is Eq. 12''s pressure, the lag acts on the torque
+      after it (Section 2.2: ''the output of the PID controller is the braking pressure P_b acting on
+      the brake mechanism''); PID from touchdown'
+  lag:
+    value: torque
+    source: 'fixed in form torque_lag: the PID output is Eq. 12''s pressure, the lag acts on the torque
+      after it (Section 2.2: ''the output of the PID controller is the braking pressure P_b acting on
+      the brake mechanism''); PID from touchdown'
+  sigma_m:
+    value: 0.15
+    source: 'fixed in form torque_lag: the PID output is Eq. 12''s pressure, the lag acts on the torque
+      after it (Section 2.2: ''the output of the PID controller is the braking pressure P_b acting on
+      the brake mechanism''); PID from touchdown'
+  I_max:
+    value: 115.863
+    source: 'identified: form torque_lag, stage identify, against the paper: 28/28 targets, J 0.133, groups
+      met A'
+  I_min:
+    value: -17.4609
+    source: 'identified: form torque_lag, stage identify, against the paper: 28/28 targets, J 0.133, groups
+      met A'
+  N_d:
+    value: 2714.84
+    source: 'identified: form torque_lag, stage identify, against the paper: 28/28 targets, J 0.133, groups
+      met A'
+  P_m:
+    value: 15.4065
+    source: 'identified: form torque_lag, stage identify, against the paper: 28/28 targets, J 0.133, groups
+      met A'
+  b_scale:
+    value: 0.0307858
+    source: 'identified: form torque_lag, stage identify, against the paper: 28/28 targets, J 0.133, groups
+      met A'
+  tau_torque:
+    value: 0.0477143
+    source: 'identified: form torque_lag, stage identify, against the paper: 28/28 targets, J 0.133, groups
+      met A'
