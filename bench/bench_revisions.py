@@ -118,7 +118,14 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("revision", nargs="?", default="HEAD")
     ap.add_argument("--reps", type=int, default=31)
+    ap.add_argument("--model", metavar="YAML",
+                    help="the model as overrides over the package base (default: the study's); "
+                         "give one both revisions know when the study's model uses options "
+                         "the older one lacks")
     args = ap.parse_args()
+    global MODEL
+    if args.model:
+        MODEL = yaml.safe_load(Path(args.model).read_text())
     sys.path.insert(0, str(ROOT / "src"))
     with tempfile.TemporaryDirectory() as tmp:
         name = export(args.revision, Path(tmp))

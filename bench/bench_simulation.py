@@ -6,8 +6,9 @@ this one run on the study's model (``config/config.yaml``), and the integrators 
 interleaved, so the ratios hold whatever the host's load:
 
 1. a baseline run pinned to each core: the exponential integrator (``etd4``, default), the
-   same with the previous session's step rule (``etd4_band``: the small steps in every period
-   below 8 m/s) and the first study's classical RK4 (``rk4``), RK4 steps per controller period;
+   same with its fine band's smaller step in every period below 8 m/s, not only near the
+   friction peak (``etd4_band``), and the first study's classical RK4 (``rk4``), RK4 steps per
+   controller period;
 2. batch throughput of DOE-like runs on 1 and 2 threads, the median of interleaved repeats
    (target: >= 500 runs/s on 2 cores);
 3. accuracy: step halving on every runway and sink speed (target: < 0.5 % on dry), and the
@@ -40,9 +41,9 @@ from gearwalk.config import study_model
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = study_model(yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["model"])
-# the integrators compared: the default, the previous step rule, the first study's RK4
-KERNELS = {"etd4": {}, "etd4_band": {"etd_fine_low": 0.0, "etd_fine_slope": 10.0},
-           "rk4": {"integrator": "rk4"}}
+# the integrators compared: the default, its fine band in every period below 8 m/s, the
+# first study's RK4
+KERNELS = {"etd4": {}, "etd4_band": {"etd_fine_slope": 10.0}, "rk4": {"integrator": "rk4"}}
 
 
 @numba.njit(cache=True)

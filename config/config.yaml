@@ -2,7 +2,7 @@
 # Units: SI, pressures in MPa; see README "Parameters". Write floats with a dot and a
 # signed exponent (1.0e-3, 1.746e+6): YAML 1.1 reads 1e-3 as a string.
 
-results_dir: results  # every output goes under this folder (give a trial config its own)
+results_dir: results  # every output goes under this folder (a trial config has its own)
 reference_data: null  # null: the paper's published numbers (gearwalk.paper); or a YAML file of
                       # your own (layout: config/reference_template.yaml), for "ours vs theirs"
 

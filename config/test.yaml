@@ -1,4 +1,5 @@
 # Small study for CI and tests: merged over config.yaml with --configfile config/test.yaml.
+results_dir: results_test   # keeps the paper study's results/ untouched
 identification:
   search: {screen: 6, starts: 1, max_iterations: 2}
   evidence:

@@ -71,7 +71,7 @@ def study(tmp_path_factory):
 
 
 def test_all_outputs_exist(study):
-    res = study / "results"
+    res = study / "results_test"
     for f in ["validation/baseline.parquet", "validation/table2.csv", "validation/fig4.png",
               "validation/fig6.png", "validation/criteria.json", "identification/ranking.csv",
               "identification/residuals.csv", "identification/summary.json",
@@ -82,12 +82,23 @@ def test_all_outputs_exist(study):
     assert list(t2["quantity"]) == ["x_f", "sigma_max", "lambda_max", "M_b_max"]
     assert (t2["error_vs_paper_model_pct"].abs() < 5).all()
     ranking = pd.read_csv(res / "identification" / "ranking.csv")
-    assert set(ranking["form"]) == {"first_study", "first_study_all", "touchdown",
-                                    "touchdown_scaled", "identified", "no_hysteresis"}
+    forms = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["identification"][
+        "forms"]
+    assert set(ranking["form"]) == set(forms)
     assert list(ranking["rank"]) == list(range(1, len(ranking) + 1))
+    # forms meeting group A first, then by the groups met
+    meets = ranking["meets"].astype(bool).to_numpy()
+    assert not (meets[1:] & ~meets[:-1]).any()
     summary = json.loads((res / "identification" / "summary.json").read_text())
-    assert summary["study_model"]["matches_form"] == ["identified"]
-    assert summary["study_model"]["meets"]
+    # the study model (the package's adopted set) meets the 28 targets whatever the small
+    # search found, and its groups are scored; the chosen form is written as a parameter set
+    assert summary["study_model"]["meets"] and summary["study_model"]["n_met"] == 28
+    assert "A" in summary["study_model"]["groups"]["met"]
+    ps = yaml.safe_load((res / "identification" / "parameter_set.yaml").read_text())
+    assert ps["name"] == "identified" and summary["best_form"] in ps["description"]
+    assert all(v["source"] for v in ps["values"].values())
+    groups = pd.read_csv(res / "identification" / "groups.csv")
+    assert set(groups["group"]) == {"A", "B", "C", "D"}
     assert (res / "benchmarks" / "validation.tsv").exists()
     assert (res / "logs" / "validation.log").exists()
 
@@ -105,7 +116,7 @@ def test_model_change_reruns_dependent_stages(study):
 
 
 def test_doe_outputs(study):
-    res = study / "results"
+    res = study / "results_test"
     s = pd.read_parquet(res / "doe" / "samples.parquet")
     r = pd.read_parquet(res / "doe" / "responses.parquet")
     assert len(s) == 40 and list(r["sample_id"]) == list(range(40))
@@ -149,7 +160,7 @@ def test_targets_run_nothing_unrelated(study):
 
 
 def test_optimisation_outputs(study):
-    res = study / "results"
+    res = study / "results_test"
     for case in ("structure_feedback", "feedback", "feedforward"):
         opt = json.loads((res / "optimisation" / case / "optimum.json").read_text())
         assert {"variables", "criteria", "feasible", "references"} <= set(opt)
@@ -202,7 +213,7 @@ def test_bad_config_fails_at_start(study, tmp_path, patch, needle):
         r = smk(wd, "-n", check=False)
     assert r.returncode != 0
     assert needle in r.stdout + r.stderr
-    assert not (wd / "results").exists()
+    assert not (wd / "results_test").exists() and not (wd / "results").exists()
 
 
 FIGURES = ("fig4", "fig6", "ident_trend", "sensitivity_figure", "gsa_figure", "fig8", "fig12",
@@ -210,7 +221,7 @@ FIGURES = ("fig4", "fig6", "ident_trend", "sensitivity_figure", "gsa_figure", "f
 
 
 def test_report_names_every_table_and_figure(study):
-    text = (study / "results" / "report" / "report.html").read_text()
+    text = (study / "results_test" / "report" / "report.html").read_text()
     for name in ("Verdict", "Table 2", "Table 3", "Table 4", "Table 5", "Table 6", "Table 7",
                  "Fig. 4", "Fig. 6", "Fig. 8", "Fig. 9", "Fig. 10", "Fig. 12", "Sensitivity bars",
                  "Where and why we differ", "Provenance", "Identification", "Global-sensitivity"):
@@ -225,7 +236,7 @@ def test_report_names_every_table_and_figure(study):
     shown = shown.split("<details><summary>Configuration")[0]
     assert not re.search(r"\de[+-]0\d", shown)  # readable numbers, no 2.51e+04
     # every figure has its SVG beside the PNG
-    for f in (study / "results").rglob("*.png"):
+    for f in (study / "results_test").rglob("*.png"):
         if "screenshot" not in f.name:
             assert f.with_suffix(".svg").exists(), f
 
@@ -238,7 +249,7 @@ def test_report_renders_in_a_real_browser(study):
         if os.environ.get("GEARWALK_REQUIRE_BROWSER"):
             raise AssertionError("chromium is required (.ci/run installs Debian's package)")
         pytest.skip("chromium not installed (.ci/run installs it)")
-    page = (study / "results" / "report" / "report.html").resolve().as_uri()
+    page = (study / "results_test" / "report" / "report.html").resolve().as_uri()
     flags = ["--headless=new", "--no-sandbox", "--disable-gpu", "--hide-scrollbars"]
     dom = subprocess.run([chromium, *flags, "--virtual-time-budget=5000", "--dump-dom", page],
                          capture_output=True, text=True, timeout=120).stdout
@@ -253,7 +264,8 @@ def test_report_renders_in_a_real_browser(study):
     m = re.search(r'id="pareto-plot"[^>]*data-rendered="(\d+)"', dom)
     assert m and int(m.group(1)) == dom.count('class="pt ours"') + dom.count('class="pt paper"')
     assert dom.count('class="pt paper"') == 9
-    shot = ROOT / "results" / "report" / "browser_test_screenshot.png"  # of the test study
+    # of the test study, into its own folder (never the paper study's results/)
+    shot = ROOT / "results_test" / "report" / "browser_test_screenshot.png"
     shot.parent.mkdir(parents=True, exist_ok=True)
     subprocess.run([chromium, *flags, "--window-size=1400,1600", f"--screenshot={shot}", page],
                    capture_output=True, timeout=120, check=True)
@@ -265,7 +277,7 @@ def test_snakemake_report_and_inspect(study, tmp_path):
     smk(study, "--report", str(out))
     assert out.stat().st_size > 10000
     r = subprocess.run([sys.executable, "-m", "gearwalk", "inspect",
-                        str(study / "results" / "doe" / "responses.parquet")],
+                        str(study / "results_test" / "doe" / "responses.parquet")],
                        capture_output=True, text=True)
     assert r.returncode == 0 and "lambda_max" in r.stdout and "status counts" in r.stdout
 
@@ -281,7 +293,7 @@ def test_slurm_profile_parses_and_plans(study):
 # --- reliability of results on disk (issue 9 section 2); these run last: they rebuild files ---
 
 def test_missing_primary_output_is_rebuilt(study):
-    front = study / "results" / "pareto" / "front.parquet"
+    front = study / "results_test" / "pareto" / "front.parquet"
     keep = study / "front.keep"
     shutil.copy2(front, keep)
     front.unlink()
@@ -294,7 +306,7 @@ def test_missing_primary_output_is_rebuilt(study):
 
 
 def test_corrupt_doe_chunk_is_named_deleted_and_regenerated(study):
-    res = study / "results"
+    res = study / "results_test"
     chunk = res / "doe" / "chunks" / "chunk_1.parquet"
     before = pd.read_parquet(res / "doe" / "responses.parquet")
     data = bytearray(chunk.read_bytes())
@@ -343,6 +355,6 @@ def test_study_your_own_aircraft_end_to_end(tmp_path):
     t2 = pd.read_csv(res / "validation" / "table2.csv")
     assert list(t2["paper_model"]) == [430.0, 0.85, 0.066, 25100.0]
     ranking = pd.read_csv(res / "identification" / "ranking.csv")
-    assert list(ranking["form"]) == ["identified"] and ranking["n_targets"].iloc[0] == 4
+    assert list(ranking["form"]) == ["torque_lag"] and ranking["n_targets"].iloc[0] == 4
     text = (res / "report" / "report.html").read_text()
     assert "drop test (made up)" in text and "quiet_gear" in text

@@ -3,11 +3,14 @@
 results_dir: results_my_aircraft   # keeps the paper's results/ untouched
 reference_data: config/examples/my_reference.yaml
 identification:
+  tradeoff: null                   # no trade-off of the paper's Table 3 against a drop test
   forms:                           # identify only the study's form, against the drop test
     first_study: null
     first_study_all: null
-    touchdown: null
     touchdown_scaled: null
+    identified: null
+    torque_lag_brake: null
+    both_lags: null
     no_hysteresis: null
   ensemble:
     cases: [quiet_gear]

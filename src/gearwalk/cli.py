@@ -240,6 +240,27 @@ def _cmd_inspect(args) -> int:
     return 0
 
 
+def _cmd_readme(args) -> int:
+    from . import readme
+
+    summary = Path(args.summary)
+    if not summary.is_file():
+        raise CliError(f"{summary}: no such file (run the study: snakemake --cores all)")
+    if args.check:
+        text = Path(args.readme).read_text()
+        want = readme.render(json.loads(summary.read_text()))
+        have = readme.blocks(text)
+        stale = [k for k in have if have[k] != want.get(k, have[k])]
+        if stale:
+            raise CliError(f"{args.readme}: blocks {', '.join(stale)} differ from {summary}; "
+                           "run python -m gearwalk readme")
+        print(f"{args.readme}: every results block agrees with {summary}")
+        return 0
+    changed = readme.update(args.readme, summary)
+    print(f"{args.readme}: {'updated' if changed else 'already up to date'} from {summary}")
+    return 0
+
+
 def main(argv=None) -> int:
     """Entry point of the ``gearwalk`` command."""
     from . import __version__
@@ -268,6 +289,11 @@ def main(argv=None) -> int:
     pp.add_argument("--sources", action="store_true", help="with the source of each value")
     pp.add_argument("--json", action="store_true", help="as JSON")
     sub.add_parser("sets", help="list the named parameter sets the package ships")
+    rp = sub.add_parser("readme", help="write the README's result numbers from a study "
+                        "summary (results/report/summary.json)")
+    rp.add_argument("--summary", default="results/report/summary.json")
+    rp.add_argument("--readme", default="README.md")
+    rp.add_argument("--check", action="store_true", help="only check that they agree")
     ap_ = sub.add_parser("adopt-set", help="copy a parameter set file (e.g. the "
                          "identification's results/identification/parameter_set.yaml) into "
                          "the package")
@@ -280,7 +306,7 @@ def main(argv=None) -> int:
     from .io import ResultFileError
 
     commands = {"simulate": _cmd_simulate, "params": _cmd_params, "sets": _cmd_sets,
-                "adopt-set": _cmd_adopt, "inspect": _cmd_inspect}
+                "adopt-set": _cmd_adopt, "inspect": _cmd_inspect, "readme": _cmd_readme}
     try:
         return commands[args.command](args)
     except (ParameterError, CliError, ResultFileError, OSError, ValueError) as exc:

@@ -472,16 +472,26 @@ def tradeoff_figure(table, path, form: str = "", c_limit: float = 0.6):
     """
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
     a = ax[0]
-    a.plot(table["J_A"], table["gains_lambda"], "o-", color="C0")
-    for _, r in table.iterrows():
-        a.annotate(f"{r['parameter']}={r['value']:g}{'' if r['meets_A'] else ' (A missed)'}",
-                   (r["J_A"], r["gains_lambda"]), fontsize=8, xytext=(4, 4),
-                   textcoords="offset points")
+    t = table.sort_values("J_A")
+    a.plot(t["J_A"], t["gains_lambda"], "-", color="C0", lw=1)
+    met = t["meets_A"].astype(bool)
+    a.plot(t.loc[met, "J_A"], t.loc[met, "gains_lambda"], "o", color="C0",
+           label="group A met")
+    a.plot(t.loc[~met, "J_A"], t.loc[~met, "gains_lambda"], "o", mfc="white", color="C0",
+           label="group A missed")
+    for k, (_, r) in enumerate(t.iterrows()):
+        a.annotate(f"{r['value']:.4g}", (r["J_A"], r["gains_lambda"]), fontsize=7,
+                   xytext=(5, 6 if k % 2 else -10), textcoords="offset points")
     a.axhline(32.4, color="k", ls="--", lw=0.8, label="the paper's 32.4 % (Table 3)")
     a.axvline(1.0, color="grey", ls=":", lw=0.8, label="J_A = 1 (about the tolerance)")
     a.set_xscale("log")
     a.set_xlabel("J_A: mean (error / tolerance)^2 of the 28 targets")
     a.set_ylabel(r"gains' share of $\lambda_{max}$ [%] (K_p + K_I + K_D)")
+    if len(t):
+        from .parameters import PARAMETERS
+
+        par = t["parameter"].iloc[0]
+        a.set_title(f"labels: {par} [{PARAMETERS[par].unit}]", fontsize=8)
     a.legend(fontsize=8)
     a.grid(alpha=0.3)
     b = ax[1]

@@ -170,6 +170,7 @@ def verdicts(d: dict, reference: Reference = PAPER) -> list[dict]:
                      "paper": r["paper_model"], "ours": r["this_model"],
                      "difference": f"{e:+.1f} %", "verdict": _verdict(e, TOL["table2"]),
                      "note": "baseline model against the paper's model"})
+    rows.extend(group_verdicts(d))
     s = d["sensitivity"]
     if s.get("paper_top5"):
         n = len(s["top5_overlap"])
@@ -188,8 +189,20 @@ def verdicts(d: dict, reference: Reference = PAPER) -> list[dict]:
                      "item": f"{case}: lambda_max reduction [%]", "paper": p["improvement"],
                      "ours": o.improvement, "difference": f"{diff:+.1f} pp",
                      "verdict": _verdict(diff, TOL["improvement_pp"]),
-                     "note": f"our optimum K_I = {o.variables.get('K_I', float('nan')):.0f}"
+                     "note": f"our optimiser (multi-start pattern search, Nelder-Mead): K_I "
+                             f"= {o.variables.get('K_I', float('nan')):.0f}"
                              f", x_f {o.criteria['x_f']:.1f} m (paper {p['x_f']} m)"})
+        for variant, r in (d.get("paper_optima", {}).get(case, {}).get("variants") or {}).items():
+            diff = r["lambda_improvement_pct"] - p["improvement"]
+            v = r["variables"]
+            rows.append({"group": f"Table {p.get('table', '')} (optimisation)",
+                         "item": f"{case} with the paper's optimiser ({variant.replace('_', ' ')})",
+                         "paper": p["improvement"], "ours": r["lambda_improvement_pct"],
+                         "difference": f"{diff:+.1f} pp",
+                         "verdict": _verdict(diff, TOL["improvement_pp"]),
+                         "note": "MATLAB's patternsearch then fminsearch, emulated, from the "
+                                 "baseline: " + ", ".join(f"{k} {fmt(x)}" for k, x in v.items())
+                                 + f"; x_f {r['criteria']['x_f']:.1f} m"})
     eff = {c["conclusion"]: c for c in d["ensemble"]}
     for key, c in eff.items():
         if "design: lambda_max reduction" in key:
@@ -226,6 +239,54 @@ def verdicts(d: dict, reference: Reference = PAPER) -> list[dict]:
                      "paper": "yes", "ours": "yes" if claim["holds"] else "no",
                      "difference": claim["evidence"],
                      "verdict": "reproduced" if claim["holds"] else "not", "note": ""})
+    return rows
+
+
+def group_verdicts(d: dict) -> list[dict]:
+    """The study model against each group of the paper's evidence (identification)."""
+    g = (d["identification"].get("study_model") or {}).get("groups") or {}
+    if not g:
+        return []
+    A, B, C, D = (g.get(k, {}) for k in "ABCD")
+    form = d["identification"].get("best_form", "")
+    rows = [{"group": "Identification (the study model)", "item": "A: the 28 targets and "
+             "the Table 7 trend", "paper": "28 of 28", "ours": f"{A.get('n_met')} of "
+             f"{A.get('n_targets')}", "difference": f"worst {A.get('worst')}",
+             "verdict": "reproduced" if A.get("meets") else "not",
+             "note": f"form {form}; J {fmt(A.get('J_all'))}"}]
+    if B:
+        rows.append({"group": "Identification (the study model)",
+                     "item": "B: the statements of Sections 3.3 and 5.1.4, the designs "
+                             "feasible", "paper": f"{B['n']} of {B['n']}; "
+                     f"{B['n_designs']} of {B['n_designs']}",
+                     "ours": f"{B['n_met']} of {B['n']}; {B['designs_feasible']} of "
+                             f"{B['n_designs']}", "difference": f"worst {B['worst']}",
+                     "verdict": "reproduced" if B.get("meets") else (
+                         "partly" if B["n_met"] >= 0.8 * B["n"] else "not"),
+                     "note": "met: at least 47 statements and 11 designs"})
+    if C.get("spearman"):
+        rho = C["spearman"]
+        rows.append({"group": "Identification (the study model)",
+                     "item": "C: Table 3 from a reduced LHS, per-column rank correlation",
+                     "paper": "1.0 each", "ours": ", ".join(f"{k} {v:+.2f}" for k, v in
+                                                           rho.items()),
+                     "difference": f"the gains' share of lambda_max {C['gains_lambda']:.1f} % "
+                                   "(paper 32.4 %)",
+                     "verdict": "reproduced" if C.get("meets") else (
+                         "partly" if sum(v >= 0.6 for v in rho.values()) >= 3 else "not"),
+                     "note": f"{C.get('n')} samples; met: every column at least 0.6"})
+    if D.get("checks"):
+        n = sum(c["met"] for c in D["checks"])
+        rows.append({"group": "Identification (the study model)",
+                     "item": "D: Fig. 6's frequencies of the baseline",
+                     "paper": "torque 4 Hz, then 6/11 Hz; gear walk 4 Hz, falling",
+                     "ours": "; ".join(f"{w['window']}: torque {w['torque_hz']:g} Hz, gear "
+                                       f"walk {w['gear_walk_hz']:g} Hz"
+                                       for w in D.get("windows", []) if not w.get("ended")),
+                     "difference": f"{n} of {len(D['checks'])} statements",
+                     "verdict": "reproduced" if D.get("meets") else (
+                         "partly" if n >= len(D["checks"]) - 1 else "not"),
+                     "note": "within 2 Hz"})
     return rows
 
 
@@ -283,6 +344,11 @@ def _load(inp: dict) -> dict:
          "gsa_summary": read_json(inp["gsa_summary"]),
          "design": read_json(inp["design"]),
          "optima": {c: read_optimum(p) for c, p in inp["optima"].items()},
+         "paper_optima": {c: read_json(p) for c, p in (inp.get("paper_optima") or {}).items()},
+         "groups": (pd.read_csv(inp["ident_groups"]) if inp.get("ident_groups")
+                    else pd.DataFrame()),
+         "tradeoff": (pd.read_csv(inp["ident_tradeoff"]) if inp.get("ident_tradeoff")
+                      else pd.DataFrame()),
          "tables4_6": pd.read_csv(inp["tables4_6"]),
          "front": read_parquet(inp["front"]),
          "table7": pd.read_csv(inp["table7"]),
@@ -318,12 +384,46 @@ def differences(d: dict, reference: Reference = PAPER) -> list[str]:
                f"lambda_max {sm['spearman']:.2f}. Its fitted values: {best['values']}"
                + (f" ({best['at_bound']} on a bound)." if isinstance(best["at_bound"], str)
                   and best["at_bound"] else "."))
-    out.append(f"The paper's statements on amplitudes and feasibility (Sections 3.3, 5.1.4; "
-               f"not fitted) are met {sm.get('n_secondary_met')} of {sm.get('n_secondary')} "
-               f"times (worst: {sm.get('secondary_worst')}): the identified slip loop hunts "
-               "(Figs. 4 and 6) through the play hysteresis of Eq. 12, with the slip target "
-               "beyond the friction peak, where the paper's optima were smooth."
-               + _no_hysteresis_note(d["ranking"]))
+    g = sm.get("groups") or {}
+    B, C, D = g.get("B") or {}, g.get("C") or {}, g.get("D") or {}
+    if B:
+        out.append(f"The paper's statements on amplitudes and feasibility (Sections 3.3, "
+                   f"5.1.4; group B): {B['n_met']} of {B['n']} hold, and {B['designs_feasible']}"
+                   f" of the {B['n_designs']} published designs are feasible under the "
+                   f"paper's constraints against our baseline (worst: {B['worst']}; the "
+                   "issue's bar is 47 and 11)." + _no_hysteresis_note(d["ranking"]))
+    if C.get("spearman"):
+        worst = min(C["spearman"], key=C["spearman"].get)
+        out.append(f"Table 3 on the study model (group C, {C['n']} LHS samples): the gains "
+                   f"take {C['gains_lambda']:.1f} % of lambda_max's contributions (the paper: "
+                   f"32.4 %); the weakest column is {worst} (rank correlation "
+                   f"{C['spearman'][worst]:+.2f}). The onset's lambda_max is set by the brake "
+                   "torque's step, which the integrator wound up before t_brake saturates "
+                   "whatever the gains.")
+    trade = d.get("tradeoff")
+    if trade is not None and len(trade):
+        fitted = trade[trade["fitted"].astype(bool)] if "fitted" in trade else trade.iloc[:0]
+        first = fitted.iloc[0] if len(fitted) else trade.iloc[0]
+        last = trade.sort_values("value").iloc[0]
+        par = first["parameter"]
+        out.append(f"The trade-off between the targets and Table 3 (the study form with {par} "
+                   f"fixed and the rest refitted): from the fitted {par} = "
+                   f"{fmt(first['value'])} down to {fmt(last['value'])}, the targets' J grows "
+                   f"from {fmt(first['J_A'])} to "
+                   f"{fmt(last['J_A'])} ({int(last['n_met'])} of 28 met, worst "
+                   f"{last['worst']}) while the gains' share of lambda_max rises only to "
+                   f"{last['gains_lambda']:.1f} %: the paper's Table 2 overshoot needs the "
+                   "wind-up that makes lambda_max insensitive to the gains, so groups A and C "
+                   "cannot both hold in these forms -- a contradiction inside the paper's own "
+                   "evidence unless its Table 3 regression was fitted to noisy responses (the "
+                   "paper gives no R^2).")
+    if D.get("checks"):
+        missed = [c["statement"] for c in D["checks"] if not c["met"]]
+        freqs = "; ".join(f"{w['window']}: torque {w['torque_hz']:g} Hz, gear walk "
+                          f"{w['gear_walk_hz']:g} Hz" for w in D["windows"] if not w.get("ended"))
+        out.append(f"Fig. 6 (group D): {freqs} (the paper: torque 4 Hz, then 6 and 11 Hz; gear "
+                   "walk 4, 8, 12 Hz, falling with time)"
+                   + (f"; missed: {'; '.join(missed)}." if missed else "."))
     base = d["baseline"]
     if reference.references:
         r = reference.references
@@ -430,8 +530,40 @@ def _pareto_data(front: pd.DataFrame, reference: Reference, baseline: dict) -> d
             "baseline": {"x_f": baseline["x_f"], "lambda_max": baseline["lambda_max"]}}
 
 
+def study_summary(d: dict, reference: Reference = PAPER, stage_times=None) -> dict:
+    """The study's headline results as plain values (``summary.json`` beside the report,
+    from which the README's numbers are written: ``python -m gearwalk readme``)."""
+    rows = verdicts(d, reference)
+    rank = d["ranking"]
+    cols = [c for c in ("rank", "form", "groups_met", "n_met", "n_targets", "B_statements",
+                        "B_designs_feasible", "C_min_spearman", "C_gains_lambda_pct",
+                        "D_frequencies", "J_all", "worst", "values") if c in rank.columns]
+    out = {"reference": reference.name,
+           "verdicts": [{k: (v if isinstance(v, str) else fmt(v)) for k, v in r.items()}
+                        for r in rows],
+           "ranking": json.loads(rank[cols].to_json(orient="records")),
+           "best_form": d["identification"].get("best_form"),
+           "baseline": {k: d["baseline"][k] for k in ("x_f", "sigma_max", "lambda_max",
+                                                      "M_b_max", "A_lambda_max", "A_Mb_max")},
+           "counts": {v: sum(r["verdict"] == v for r in rows)
+                      for v in ("reproduced", "partly", "not")}}
+    if stage_times is not None and len(stage_times):
+        out["job_time_s"] = float(stage_times["wall_s"].sum())
+    trade = d.get("tradeoff")
+    if trade is not None and len(trade):
+        keep = [c for c in trade.columns if c in ("parameter", "value", "fitted", "J_A", "n_met",
+                                                  "meets_A", "worst", "B_statements",
+                                                  "B_designs_feasible", "gains_lambda",
+                                                  "min_spearman") or c.startswith("spearman_")]
+        out["tradeoff"] = json.loads(trade[keep].to_json(orient="records"))
+    t = d.get("tables4_6")
+    if t is not None and len(t):
+        out["optima"] = json.loads(t.to_json(orient="records"))
+    return out
+
+
 def build_report(inp: dict, out_path, config: dict, root=".",
-                 reference: Reference = PAPER) -> None:
+                 reference: Reference = PAPER, summary_path=None) -> None:
     """Write the self-contained HTML report.
 
     Parameters
@@ -469,7 +601,9 @@ def build_report(inp: dict, out_path, config: dict, root=".",
     figs = {k: jinja2.utils.markupsafe.Markup(_img(v)) for k, v in inp.items()
             if isinstance(v, str) and v.endswith(".png")}
     prov = provenance(config, inp["benchmarks"], root)
-    ranking = d["ranking"].drop(columns=["description", "values"])
+    ranking = d["ranking"].drop(columns=[c for c in (
+        "description", "values", "C_spearman", "D_frequencies", "D_missed", "B_worst")
+        if c in d["ranking"].columns])
     sec = pd.DataFrame(d["identification"]["study_model"]["secondary"])
     robust_html = ""
     if "robust_picks" in d:
@@ -485,6 +619,10 @@ def build_report(inp: dict, out_path, config: dict, root=".",
         reference=reference, banner=config_differences(config), verdicts=verdicts(d, reference),
         tol=TOL, d=d, figs=figs, differences=differences(d, reference), prov=prov,
         ranking=ranking, descriptions=d["ranking"][["form", "description", "values"]],
+        ranking_groups=d["ranking"][[c for c in (
+            "rank", "form", "groups_met", "n_met", "B_statements", "B_designs_feasible",
+            "C_spearman", "C_gains_lambda_pct", "D_frequencies", "D_missed")
+            if c in d["ranking"].columns]],
         study_residuals=d["study_residuals"].drop(columns=["form", "table"]),
         secondary=sec.drop(columns=["two_sided"]) if len(sec) else sec,
         ensemble=pd.DataFrame(d["ensemble"]),
@@ -497,3 +635,7 @@ def build_report(inp: dict, out_path, config: dict, root=".",
         pareto=json.dumps(_pareto_data(d["front"], reference, d["baseline"])),
         heatmap=d["heatmap"], stage_times=prov["stage_times"])
     write_text(page, out_path)
+    if summary_path is not None:
+        from .io import write_json
+
+        write_json(study_summary(d, reference, prov["stage_times"]), summary_path)

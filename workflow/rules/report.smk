@@ -4,6 +4,7 @@ BENCHMARKS = [
     for name in [
         "validation",
         *[f"identify_form_{f}" for f in FORMS],
+        *(["identify_tradeoff"] if TRADEOFF else []),
         "identify_ensemble",
         "identify",
         "doe_sample",
@@ -15,6 +16,7 @@ BENCHMARKS = [
         "gsa_gather",
         "gsa",
         *[f"optimise_{c}" for c in CASES],
+        *[f"optimise_paper_{c}" for c in CASES],
         "optima",
         "nsga2",
         "fig12",
@@ -36,6 +38,9 @@ rule report:
         ident_summary=rules.identify.output.summary,
         ident_study=rules.identify.output.study,
         ident_trend=rules.identify.output.trend,
+        ident_groups=rules.identify.output.groups,
+        ident_tradeoff=rules.identify_tradeoff.output.table if TRADEOFF else [],
+        ident_tradeoff_figure=rules.identify_tradeoff.output.figure if TRADEOFF else [],
         ensemble=rules.identify_ensemble.output.conclusions,
         design=rules.doe_sample.output.design,
         sensitivity_table=rules.sensitivity.output.table,
@@ -47,6 +52,9 @@ rule report:
         gsa_summary=rules.gsa.output.summary,
         gsa_figure=rules.gsa.output.figure,
         optima=expand(f"{RESULTS}/optimisation/{{case}}/optimum.json", case=CASES),
+        paper_optima=expand(
+            f"{RESULTS}/optimisation/{{case}}/paper_optimiser.json", case=CASES
+        ),
         tables4_6=rules.optima.output.tables,
         fig8=rules.optima.output.figure,
         front=rules.nsga2.output.front,
@@ -67,6 +75,7 @@ rule report:
             caption="../report/report.rst",
             category="Report",
         ),
+        summary=f"{RESULTS}/report/summary.json",
     log:
         f"{RESULTS}/logs/report.log",
     benchmark:

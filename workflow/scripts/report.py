@@ -8,9 +8,13 @@ from gearwalk.report import build_report
 
 sm = snakemake  # noqa: F821
 log = setup_logging(sm.log[0])
-inp = {k: v for k, v in sm.input.items() if k not in ("optima", "benchmarks", "reference")}
+inp = {k: v for k, v in sm.input.items()
+       if k not in ("optima", "paper_optima", "benchmarks", "reference")}
 inp["optima"] = dict(zip(sm.params.cases, sm.input.optima))
+inp["paper_optima"] = dict(zip(sm.params.cases, sm.input.paper_optima))
+inp = {k: (v if v else None) for k, v in inp.items()}  # an absent optional input: None
 inp["benchmarks"] = list(sm.input.benchmarks)
 build_report(inp, sm.output.html, sm.params.config, root=Path(sm.scriptdir).parents[1],
-             reference=reference_from_input(sm.input.reference))
+             reference=reference_from_input(sm.input.reference),
+             summary_path=sm.output.summary)
 log.info("report written to %s", sm.output.html)

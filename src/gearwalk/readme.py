@@ -1,0 +1,121 @@
+"""The README's result numbers, written from the study's results (never typed by hand).
+
+The README holds blocks between markers ``<!-- results:NAME -->`` and ``<!-- /results:NAME
+-->``; :func:`render` makes each block's text from a study summary (the report stage's
+``results/report/summary.json``), :func:`update` writes them into the README, and
+``python -m gearwalk readme [--check]`` does either. ``docs/study_summary.json`` is the
+committed copy of the paper study's summary the README was last written from, so a clone
+without results can check that the README says what the results said
+(``tests/test_readme.py``).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+__all__ = ["render", "update", "blocks"]
+
+MARK = re.compile(r"(<!-- results:(\w+) -->\n)(.*?)(<!-- /results:\2 -->)", re.S)
+
+
+def _verdict_table(s: dict) -> str:
+    lines = [f"| published result | item | {s['reference']} | this model | difference | "
+             "verdict |", "|---|---|---|---|---|---|"]
+    for r in s["verdicts"]:
+        cells = [r["group"], r["item"], r["paper"], r["ours"], r["difference"], r["verdict"]]
+        lines.append("| " + " | ".join(str(c).replace("|", "/").replace("\n", " ")
+                                       for c in cells) + " |")
+    c = s["counts"]
+    lines.append("")
+    lines.append(f"{c['reproduced']} reproduced, {c['partly']} partly, {c['not']} not "
+                 f"(of {sum(c.values())}).")
+    return "\n".join(lines)
+
+
+def _ranking_table(s: dict) -> str:
+    lines = ["| rank | form | groups met | targets | B: statements, designs feasible | "
+             "C: min. rank correlation, gains' share of λ_max | D: frequencies |",
+             "|---|---|---|---|---|---|---|"]
+    for r in s["ranking"]:
+        c = r.get("C_min_spearman")
+        g = r.get("C_gains_lambda_pct")
+        lines.append(f"| {r['rank']} | `{r['form']}` | {r.get('groups_met') or '–'} | "
+                     f"{r['n_met']}/{r['n_targets']} | {r.get('B_statements')}, "
+                     f"{r.get('B_designs_feasible')} | "
+                     f"{'–' if c is None else f'{c:+.2f}'}, "
+                     f"{'–' if g is None else f'{g:.1f} %'} | {r.get('D_frequencies', '')} |")
+    return "\n".join(lines)
+
+
+def _baseline(s: dict) -> str:
+    b = s["baseline"]
+    return (f"Baseline of the study model (`{s['best_form']}`): x_f {b['x_f']:.1f} m, "
+            f"σ_max {b['sigma_max']:.3f}, λ_max {b['lambda_max']:.4f} rad, M_b,max "
+            f"{b['M_b_max']:.0f} N m; STFT references A_λmax0 {b['A_lambda_max']:.4f} rad, "
+            f"A_Mbmax0 {b['A_Mb_max']:.0f} N m"
+            + (f"; {s['job_time_s']:.0f} s of job time in the last full run." if
+               s.get("job_time_s") else "."))
+
+
+def _tradeoff(s: dict) -> str:
+    rows = s.get("tradeoff") or []
+    if not rows:
+        return "(no trade-off in this study)"
+    par = rows[0]["parameter"]
+    lines = [f"| {par} | refitted | targets met | J_A | worst | B: statements, designs "
+             "feasible | gains' share of λ_max | min. rank correlation (C) |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['value']:.4g} | {'no (the fit)' if r.get('fitted') else 'yes'} | "
+                     f"{r['n_met']}/28 | {r['J_A']:.3f} | {r['worst']} | {r['B_statements']}, "
+                     f"{r['B_designs_feasible']} | {r['gains_lambda']:.1f} % | "
+                     f"{r['min_spearman']:+.2f} |")
+    return "\n".join(lines)
+
+
+def _optima(s: dict) -> str:
+    rows = s.get("optima") or []
+    if not rows:
+        return "(no optimisation cases)"
+    var = [k for k in ("K_p", "K_I", "K_D", "b", "k_lambda", "c_lambda")
+           if any(r.get(k) is not None for r in rows)]
+    lines = ["| case | source | λ_max reduction [%] | x_f [m] | " + " | ".join(var)
+             + " | x_f wet / icy [m] |", "|---|---|---|---|" + "---|" * len(var) + "---|"]
+    for r in rows:
+        cells = [r["case"], r["source"], f"{r['lambda_improvement_pct']:.1f}",
+                 f"{r['x_f']:.1f}"]
+        cells += ["–" if r.get(k) is None else f"{r[k]:.4g}" for k in var]
+        wet, icy = r.get("x_f_wet"), r.get("x_f_icy")
+        cells.append("–" if wet is None else f"{wet:.0f} / {icy:.0f}")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+RENDERERS = {"verdicts": _verdict_table, "ranking": _ranking_table, "baseline": _baseline,
+             "tradeoff": _tradeoff, "optima": _optima}
+
+
+def render(summary: dict) -> dict:
+    """``{block name: text}`` for every block the README can hold."""
+    return {k: f(summary) + "\n" for k, f in RENDERERS.items()}
+
+
+def blocks(text: str) -> dict:
+    """The README's current blocks, ``{name: text}``."""
+    return {m.group(2): m.group(3) for m in MARK.finditer(text)}
+
+
+def update(readme, summary) -> bool:
+    """Write the blocks of ``summary`` (a dict or a JSON file) into ``readme``; returns
+    whether anything changed."""
+    if not isinstance(summary, dict):
+        summary = json.loads(Path(summary).read_text())
+    readme = Path(readme)
+    text = readme.read_text()
+    new = render(summary)
+    out = MARK.sub(lambda m: m.group(1) + new.get(m.group(2), m.group(3)) + m.group(4), text)
+    if out != text:
+        readme.write_text(out)
+    return out != text

@@ -1,0 +1,43 @@
+"""The README's and docs' result numbers are the results' (written by python -m gearwalk readme)."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from gearwalk import readme
+
+ROOT = Path(__file__).resolve().parents[1]
+SUMMARY = ROOT / "docs" / "study_summary.json"  # the paper study's summary, committed
+FILES = [ROOT / "README.md", ROOT / "docs" / "identification.md"]
+
+
+@pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)
+def test_result_blocks_are_written_from_the_study_summary(path):
+    summary = json.loads(SUMMARY.read_text())
+    have = readme.blocks(path.read_text())
+    assert have, f"{path.name} has no results blocks"
+    want = readme.render(summary)
+    for name, text in have.items():
+        assert text == want[name], f"{path.name}: block {name} differs from {SUMMARY.name}"
+
+
+def test_committed_summary_is_the_results_when_they_exist():
+    # where the paper study has been run here, its summary is the committed one (refresh
+    # with: cp results/report/summary.json docs/study_summary.json; python -m gearwalk readme)
+    res = ROOT / "results" / "report" / "summary.json"
+    if not res.exists():
+        pytest.skip("no results/ here (a clean clone): the committed summary is checked above")
+    ours, committed = json.loads(res.read_text()), json.loads(SUMMARY.read_text())
+    ours.pop("job_time_s", None)
+    committed.pop("job_time_s", None)
+    assert ours == committed
+
+
+def test_blocks_round_trip(tmp_path):
+    summary = json.loads(SUMMARY.read_text())
+    f = tmp_path / "R.md"
+    f.write_text("x\n<!-- results:baseline -->\nold\n<!-- /results:baseline -->\ny\n")
+    assert readme.update(f, summary)
+    assert readme.blocks(f.read_text())["baseline"] == readme.render(summary)["baseline"]
+    assert not readme.update(f, summary)  # idempotent
