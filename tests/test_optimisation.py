@@ -91,7 +91,7 @@ def test_nsga2_resumes_to_the_same_front(refs, tmp_path):
         return Problem(v, {**MODEL, "t_max": 30.0}, refs, constraints=con)
 
     full = run_nsga2(problem(), center, **kw)
-    ck = tmp_path / "ck.pkl"
+    ck = tmp_path / "ck.parquet"
     with pytest.raises(KeyboardInterrupt):
         run_nsga2(problem(), center, checkpoint=ck, stop_after=2, **kw)
     assert ck.exists()

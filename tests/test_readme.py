@@ -1,11 +1,11 @@
 """The README's and docs' result numbers are the results' (written by python -m gearwalk readme)."""
 
-import json
 from pathlib import Path
 
 import pytest
 
 from gearwalk import readme
+from gearwalk.io import read_json
 
 ROOT = Path(__file__).resolve().parents[1]
 SUMMARY = ROOT / "docs" / "study_summary.json"  # the paper study's summary, committed
@@ -14,7 +14,7 @@ FILES = [ROOT / "README.md", ROOT / "docs" / "identification.md"]
 
 @pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)
 def test_result_blocks_are_written_from_the_study_summary(path):
-    summary = json.loads(SUMMARY.read_text())
+    summary = read_json(SUMMARY)
     have = readme.blocks(path.read_text())
     assert have, f"{path.name} has no results blocks"
     want = readme.render(summary)
@@ -28,14 +28,14 @@ def test_committed_summary_is_the_results_when_they_exist():
     res = ROOT / "results" / "report" / "summary.json"
     if not res.exists():
         pytest.skip("no results/ here (a clean clone): the committed summary is checked above")
-    ours, committed = json.loads(res.read_text()), json.loads(SUMMARY.read_text())
+    ours, committed = read_json(res), read_json(SUMMARY)
     ours.pop("job_time_s", None)
     committed.pop("job_time_s", None)
     assert ours == committed
 
 
 def test_blocks_round_trip(tmp_path):
-    summary = json.loads(SUMMARY.read_text())
+    summary = read_json(SUMMARY)
     f = tmp_path / "R.md"
     f.write_text("x\n<!-- results:baseline -->\nold\n<!-- /results:baseline -->\ny\n")
     assert readme.update(f, summary)

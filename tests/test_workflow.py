@@ -184,8 +184,8 @@ def test_optimisation_outputs(study):
 def test_case_bounds_change_reruns_that_case_and_its_users(study):
     jobs = jobs_after(study, {"optimisation": {"cases": {"feedback": {"variables": {"K_D": [0.0, 20.0]}}}}})
     # the identification's ensemble re-optimises the feedback case on each calibration
-    assert jobs == {"optimise": 1, "optima": 1, "fig12": 1, "robustness": 1, "report": 1,
-                    "identify_ensemble": 1, "identify": 1}
+    assert jobs == {"optimise": 1, "optimise_paper": 1, "optima": 1, "fig12": 1, "robustness": 1,
+                    "report": 1, "identify_ensemble": 1, "identify": 1}
 
 
 def test_nsga2_generations_change_reruns_nsga2_and_its_readers(study):
@@ -216,7 +216,7 @@ def test_bad_config_fails_at_start(study, tmp_path, patch, needle):
     assert not (wd / "results_test").exists() and not (wd / "results").exists()
 
 
-FIGURES = ("fig4", "fig6", "ident_trend", "sensitivity_figure", "gsa_figure", "fig8", "fig12",
+FIGURES = ("fig4", "fig6", "ident_trend", "ident_tradeoff_figure", "sensitivity_figure", "gsa_figure", "fig8", "fig12",
            "hv_figure", "heatmap", "fig9", "fig10", "robust_figure")
 
 

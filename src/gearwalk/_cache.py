@@ -31,4 +31,15 @@ def configure() -> Path:
     return path
 
 
+def source_digest() -> str:
+    """SHA-1 of every ``.py`` file of the package (subpackages included): what a result made
+    by this code is stamped with (e.g. a checkpoint, which an edit of the code invalidates)."""
+    here = Path(__file__).parent
+    h = hashlib.sha1()
+    for f in sorted(here.rglob("*.py")):
+        h.update(str(f.relative_to(here)).encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()
+
+
 CACHE_DIR = configure()

@@ -248,7 +248,9 @@ def _cmd_readme(args) -> int:
         raise CliError(f"{summary}: no such file (run the study: snakemake --cores all)")
     if args.check:
         text = Path(args.readme).read_text()
-        want = readme.render(json.loads(summary.read_text()))
+        from .io import read_json
+
+        want = readme.render(read_json(summary))
         have = readme.blocks(text)
         stale = [k for k in have if have[k] != want.get(k, have[k])]
         if stale:

@@ -140,15 +140,82 @@ def read_metadata(path) -> dict:
         raise ResultFileError(f"{path}: unreadable Parquet metadata ({exc})") from None
 
 
+JSON_KEY = "_gearwalk"  # the provenance block of a JSON result
+
+
+def _plain_json(v):
+    """numpy scalars and arrays as plain JSON values (a numpy bool as a bool, not 1.0)."""
+    if isinstance(v, np.bool_):
+        return bool(v)
+    if isinstance(v, np.integer):
+        return int(v)
+    if isinstance(v, np.floating):
+        return float(v)
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    if isinstance(v, (Path, pd.Timestamp)):
+        return str(v)
+    raise TypeError(f"not JSON-serialisable: {type(v).__name__}")
+
+
+def _json_digest(obj) -> str:
+    return hashlib.sha256(json.dumps(obj, sort_keys=True, default=_plain_json)
+                          .encode()).hexdigest()
+
+
 def write_json(obj, path) -> None:
-    """Write ``obj`` as indented JSON, atomically."""
+    """Write ``obj`` (a dict) as indented JSON, atomically, with a provenance block
+    (``_gearwalk``: package, version and a SHA-256 digest of the content) that
+    :func:`read_json` verifies."""
+    if isinstance(obj, dict):
+        body = json.loads(json.dumps({k: v for k, v in obj.items() if k != JSON_KEY},
+                                     default=_plain_json))
+        obj = {**body, JSON_KEY: {"package": "gearwalk", "version": _version(),
+                                  "digest": _json_digest(body)}}
     with atomic_path(path) as tmp:
-        tmp.write_text(json.dumps(obj, indent=2, sort_keys=True, default=float) + "\n")
+        tmp.write_text(json.dumps(obj, indent=2, sort_keys=True, default=_plain_json) + "\n")
 
 
-def read_json(path):
-    """Read a JSON file."""
-    return json.loads(Path(path).read_text())
+def read_json(path, verify: bool = True):
+    """Read a JSON result: its content without the provenance block.
+
+    Raises
+    ------
+    ResultFileError
+        Naming the file, when it is missing, not valid JSON (e.g. truncated) or, with
+        ``verify``, its content does not match its digest (edited or corrupted).
+    """
+    path = Path(path)
+    try:
+        obj = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise ResultFileError(f"{path}: no such file") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ResultFileError(f"{path}: not valid JSON (truncated or corrupt: {exc})") from None
+    if isinstance(obj, dict) and JSON_KEY in obj:
+        prov = obj.pop(JSON_KEY)
+        if verify and (not isinstance(prov, dict) or prov.get("digest") != _json_digest(obj)):
+            raise ResultFileError(f"{path}: content does not match its digest (the file was "
+                                  "edited or corrupted)")
+    return obj
+
+
+def verify_results(folder) -> list[str]:
+    """Check every JSON result under ``folder`` and delete each one that fails
+    (:func:`read_json`), so that the workflow regenerates it; returns the messages."""
+    out = []
+    for f in sorted(Path(folder).rglob("*.json")):
+        if any(part.startswith(".") for part in f.relative_to(folder).parts):
+            continue
+        try:
+            text = f.read_text()
+            if JSON_KEY not in text:
+                continue  # not one of ours (e.g. a user's file)
+            read_json(f)
+        except (ResultFileError, OSError) as exc:
+            out.append(f"{exc}: deleted, to be made again")
+            f.unlink(missing_ok=True)
+    return out
 
 
 def write_csv(df: pd.DataFrame, path, **kw) -> None:

@@ -14,11 +14,15 @@ all cores. The initial population is drawn uniformly within ``init_spread``
 (a fraction of each range) around the feedforward optimum, as the paper started
 near its Section 5.1.3 result.
 
-Resumable: after every generation the algorithm (with numpy's global random
-state and the evaluations so far) is pickled to ``checkpoint``, stamped with a
-hash of the settings. A restarted run with the same settings continues from it
-and ends with the same front as an uninterrupted run; other settings start
-afresh. Hypervolume per generation: of the feasible non-dominated set, in
+Resumable: after every generation the evaluations so far (plain columns, no pickled
+objects) are written to ``checkpoint`` as a verified Parquet file (page checksums and a
+digest of its content, :mod:`gearwalk.io`), stamped with a hash of the settings and of the
+package's source. A restarted run with the same settings and code *replays* the algorithm
+from its seed, taking each checkpointed generation's evaluations instead of simulating them
+(NSGA-II is deterministic given its seed and its evaluations), and ends with the same front as
+an uninterrupted run. A checkpoint that fails its checks, was made with other settings or
+other code, or does not match the replayed population is reported in the log, deleted, and
+the run starts afresh: a run never resumes into a crash. Hypervolume per generation: of the feasible non-dominated set, in
 objectives normalised by the baseline's ``x_f0`` and ``lambda_max0``, against
 the reference point ``(1.2, 1.2)``.
 """
@@ -28,7 +32,6 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
-import pickle
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -38,8 +41,8 @@ from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.core.problem import Problem as PymooProblem
 from pymoo.indicators.hv import HV
 
-from .io import atomic_path
-from .optimisation import FAILED, PAPER_CONSTRAINTS, Problem, evaluate
+from .io import ResultFileError, read_parquet, write_parquet
+from .optimisation import FAILED, PAPER_CONSTRAINTS, Problem
 from .progress import Progress
 
 __all__ = ["run_nsga2", "ParetoResult", "NSGA2_CONSTRAINTS", "nsga2_constraints"]
@@ -53,17 +56,31 @@ HV_REF = (1.2, 1.2)
 NSGA2_CONSTRAINTS = tuple(c for c in PAPER_CONSTRAINTS if c["criterion"] != "x_f")
 
 
+class _Replay(Exception):
+    """The replayed population does not match the checkpoint's."""
+
+
 class _Moo(PymooProblem):
-    def __init__(self, problem: Problem, n_gen=0):
+    def __init__(self, problem: Problem, n_gen=0, replay=None):
         super().__init__(n_var=len(problem.names), n_obj=2,
                          n_ieq_constr=len(problem.constraint_names), xl=0.0, xu=1.0)
         self.problem = problem
         self.n_gen = n_gen
         self.calls = 0
+        self.replay = replay or {}  # {generation: its checkpointed evaluations}
 
     def _evaluate(self, x, out, *args, **kwargs):
         self.calls += 1
-        rec = self.problem.evaluate(x, f"generation {self.calls}")
+        stage = f"generation {self.calls}"
+        if self.calls in self.replay:
+            rec = self.replay.pop(self.calls)
+            X = self.problem.to_physical(x)
+            if (len(rec) != len(X) or not np.allclose(
+                    rec[self.problem.names].to_numpy(dtype=float), X, rtol=1e-12, atol=0.0)):
+                raise _Replay(stage)
+            self.problem.records.append(rec)
+        else:
+            rec = self.problem.evaluate(x, stage)
         ok = (rec["status"] == "ok").to_numpy()
         F = rec[list(self.problem.objectives)].to_numpy(dtype=float, copy=True)
         G = rec[self.problem.constraint_names].to_numpy(dtype=float, copy=True)
@@ -124,37 +141,44 @@ def _hv(opt, scale):
 
 
 def _load_checkpoint(ckpt: Path | None, stamp: str):
-    """The checkpoint's state if it exists, is readable and is for these settings."""
+    """``(evaluations by generation, hypervolume rows)`` of a valid checkpoint for these
+    settings and this code, else None (an invalid one is deleted, with a log line)."""
     if not ckpt or not ckpt.exists():
         return None
     try:
-        with open(ckpt, "rb") as fh:
-            state = pickle.load(fh)
-    except Exception as exc:  # a torn or foreign file: start afresh
-        log.info("checkpoint %s unreadable (%s): starting afresh", ckpt, exc)
+        df = read_parquet(ckpt)
+        meta = df.attrs
+        if meta.get("stamp") != stamp:
+            raise ResultFileError("made with other settings or other code")
+        hv_rows = list(meta["hypervolume"])
+        gens = df["stage"].str.extract(r"^generation (\d+)$")[0].astype(int)
+        by_gen = {int(g): part.reset_index(drop=True) for g, part in df.groupby(gens)}
+        if sorted(by_gen) != list(range(1, len(hv_rows) + 1)):
+            raise ResultFileError("its generations do not run 1..n")
+    except (ResultFileError, KeyError, ValueError, TypeError) as exc:
+        log.warning("checkpoint %s discarded (%s): starting afresh", ckpt, exc)
+        ckpt.unlink(missing_ok=True)
         return None
-    if state.get("stamp") != stamp:
-        log.info("checkpoint %s is for other settings: starting afresh", ckpt)
-        return None
-    return state
+    return by_gen, hv_rows
 
 
-def _fresh(problem, center, pop_size, generations, seed, init_spread):
-    """A new NSGA-II around ``center``."""
+def _fresh(problem, center, pop_size, generations, seed, init_spread, replay=None):
+    """A new NSGA-II around ``center`` (``replay``: checkpointed evaluations to take)."""
     rng = np.random.default_rng(seed)
     c = problem.to_unit(center)
     X0 = np.clip(c + init_spread * (2.0 * rng.random((pop_size, len(c))) - 1.0), 0.0, 1.0)
     X0[0] = np.clip(c, 0.0, 1.0)
     algorithm = NSGA2(pop_size=pop_size, sampling=X0, eliminate_duplicates=True)
-    algorithm.setup(_Moo(problem, generations), termination=("n_gen", generations),
+    algorithm.setup(_Moo(problem, generations, replay), termination=("n_gen", generations),
                     seed=seed, verbose=False)
     return algorithm
 
 
-def _save_checkpoint(ckpt: Path, stamp, algorithm, problem, hv_rows) -> None:
-    with atomic_path(ckpt) as tmp, open(tmp, "wb") as fh:
-        pickle.dump({"stamp": stamp, "algorithm": algorithm, "np_random": np.random.get_state(),
-                     "records": problem.records, "hv": hv_rows}, fh)
+def _save_checkpoint(ckpt: Path, stamp, problem, hv_rows) -> None:
+    """The evaluations so far and the hypervolume rows, as a verified Parquet file."""
+    write_parquet(pd.concat(problem.records, ignore_index=True), ckpt,
+                  metadata={"stage": "NSGA-II checkpoint", "stamp": stamp,
+                            "hypervolume": hv_rows})
 
 
 def _front(algorithm, evals: pd.DataFrame, sort_by: str = "x_f") -> pd.DataFrame:
@@ -203,19 +227,29 @@ def run_nsga2(problem: Problem, center: dict, pop_size: int = 80, generations: i
                 "constraints": getattr(problem, "constraints", None),
                 "constraint_names": problem.constraint_names,
                 "conditions": getattr(problem, "conditions", None)}
-    stamp = _hash(settings)
+    from ._cache import source_digest
+
+    stamp = _hash({**settings, "source": source_digest()})
     ckpt = Path(checkpoint) if checkpoint else None
     state = _load_checkpoint(ckpt, stamp)
-    if state is None:
-        algorithm = _fresh(problem, center, pop_size, generations, seed, init_spread)
-        hv_rows = []
-    else:
-        algorithm = state["algorithm"]
-        np.random.set_state(state["np_random"])
-        problem.records[:] = state["records"]
-        algorithm.problem.problem = problem
-        hv_rows = state["hv"]
-        log.info("resuming NSGA-II from generation %d of %d", len(hv_rows), generations)
+    hv_rows = []
+    if state is not None:
+        by_gen, hv_rows = state
+        log.info("resuming NSGA-II from generation %d of %d (replaying the checkpointed "
+                 "evaluations)", len(hv_rows), generations)
+    algorithm = _fresh(problem, center, pop_size, generations, seed, init_spread,
+                       state[0] if state else None)
+    if state is not None:
+        try:
+            for _ in range(len(hv_rows)):
+                algorithm.next()
+        except _Replay as exc:
+            log.warning("checkpoint %s does not match the replayed %s: starting afresh",
+                        ckpt, exc)
+            ckpt.unlink(missing_ok=True)
+            problem.records.clear()
+            hv_rows = []
+            algorithm = _fresh(problem, center, pop_size, generations, seed, init_spread)
     resumed = len(hv_rows)
     bar = Progress(generations, "NSGA-II generations")
     bar.update(resumed)
@@ -226,7 +260,7 @@ def run_nsga2(problem: Problem, center: dict, pop_size: int = 80, generations: i
         hv, nf = _hv(algorithm.opt, problem.objective_scale)
         hv_rows.append({"generation": gen, "hypervolume": hv, "n_front": nf})
         if ckpt:
-            _save_checkpoint(ckpt, stamp, algorithm, problem, hv_rows)
+            _save_checkpoint(ckpt, stamp, problem, hv_rows)
         if stop_after is not None and gen >= stop_after:
             raise KeyboardInterrupt(f"stopped after generation {gen} (stop_after)")
     bar.close()

@@ -111,7 +111,9 @@ def update(readme, summary) -> bool:
     """Write the blocks of ``summary`` (a dict or a JSON file) into ``readme``; returns
     whether anything changed."""
     if not isinstance(summary, dict):
-        summary = json.loads(Path(summary).read_text())
+        from .io import read_json
+
+        summary = read_json(summary)
     readme = Path(readme)
     text = readme.read_text()
     new = render(summary)

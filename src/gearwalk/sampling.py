@@ -275,11 +275,16 @@ def gather_chunks(samples: pd.DataFrame, paths) -> pd.DataFrame:
     names = [c for c in samples.columns if c != "sample_id"]
     ref = samples.set_index("sample_id")
     parts, bad = [], []
-    for path in paths:
+    all_ids = samples["sample_id"].to_numpy()
+    for i, path in enumerate(paths):
         try:
             df = read_parquet(path)
             meta = df.attrs
             ids = df["sample_id"].to_numpy()
+            want = all_ids[chunk_rows(len(samples), len(paths), i)]
+            if list(ids) != list(want):  # e.g. a valid copy of another chunk
+                raise ResultFileError(f"{path}: holds sample ids {ids[:3].tolist()}..., chunk "
+                                      f"{i} of {len(paths)} is {want[:3].tolist()}...")
             if len(df) != meta.get("n_rows") or list(ids) != meta.get("sample_ids"):
                 raise ResultFileError(f"{path}: holds {len(df)} rows (ids {ids[:3].tolist()}...), "
                                       f"its metadata records {meta.get('n_rows')}")

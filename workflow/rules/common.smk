@@ -1,10 +1,13 @@
 # Shared setup: config validation and helpers that turn config values into plain,
 # key-sorted Python values for `params:` (so a change reruns exactly what uses it).
 import json
+import sys
+from pathlib import Path
 
 from snakemake.utils import min_version, validate
 
 from gearwalk.config import ConfigError, check_config, study_model, without_removed
+from gearwalk.io import verify_results
 
 min_version("9.0")
 
@@ -18,6 +21,11 @@ except ConfigError as exc:
     raise WorkflowError(f"config error: {exc}")
 
 RESULTS = config.get("results_dir", "results").rstrip("/")
+# a JSON result that was edited, truncated or corrupted is named and deleted here, so that
+# the run makes it again (as a DOE chunk that fails its checks)
+if Path(RESULTS).is_dir():
+    for _msg in verify_results(RESULTS):
+        print(f"gearwalk: {_msg}", file=sys.stderr)
 # the numbers compared with: the paper's (built in) or a file of the user's own
 REFERENCE = [config["reference_data"]] if config.get("reference_data") else []
 ENV = "../envs/gearwalk.yaml"

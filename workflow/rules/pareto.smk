@@ -32,7 +32,7 @@ rule nsga2:
         penalty=OPT["penalty"],
         model=MODEL,
         criteria=CRITERIA,
-        checkpoint=f"{RESULTS}/pareto/checkpoint.pkl",
+        checkpoint=f"{RESULTS}/pareto/checkpoint.parquet",
     script:
         "../scripts/nsga2.py"
 

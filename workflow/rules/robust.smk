@@ -37,6 +37,6 @@ rule robust:
         penalty=OPT["penalty"],
         model=MODEL,
         criteria=CRITERIA,
-        checkpoint=f"{RESULTS}/robust/checkpoint.pkl",
+        checkpoint=f"{RESULTS}/robust/checkpoint.parquet",
     script:
         "../scripts/robust.py"

@@ -171,8 +171,8 @@ def statements_summary(secondary: pd.DataFrame, limits=None) -> dict:
     z = secondary["z"].to_numpy(dtype=float)
     z = np.where(np.isfinite(z), z, 1.0e3)
     feas = secondary[secondary["kind"] == "feasible"]
-    by_design = feas.assign(z=np.where(np.isfinite(feas["z"]), feas["z"], 1.0e3)).groupby(
-        "design")["z"].max()
+    fz = feas["z"].to_numpy(dtype=float)
+    by_design = feas.assign(z=np.where(np.isfinite(fz), fz, 1.0e3)).groupby("design")["z"].max()
     n_feasible = int((by_design <= 0.0).sum())
     n_met = int(np.sum(np.abs(z) <= 1.0))
     need_s = min(lim["b_statements"], len(z))
