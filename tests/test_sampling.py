@@ -72,7 +72,9 @@ def test_gather_checks_coverage_and_deletes_a_bad_chunk(tmp_path):
     other = optimal_lhs(RANGES, 10, seed=9, iterations=100).samples
     with pytest.raises(ResultFileError, match="differ from the samples"):
         gather_chunks(other, paths)
-    # chunks that miss samples
+    # chunks that miss samples: each is checked against its own block of the samples
     paths = _chunks(tmp_path, samples.iloc[:8])
-    with pytest.raises(ResultFileError, match="missing"):
+    with pytest.raises(ResultFileError, match=r"chunk_0.parquet: holds sample ids \[0, 1, 2\]"
+                       r"\.\.\., chunk 0 of 2 is \[0, 1, 2\]"):
         gather_chunks(samples, paths)
+    assert not any(p.exists() for p in paths)

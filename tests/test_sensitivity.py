@@ -56,12 +56,34 @@ def test_ranges_travel_in_the_metadata():
     assert r.table.loc["c", "y"] == pytest.approx(100.0)
 
 
-def test_paper_comparison_layout():
-    df, z = frame()
+def test_paper_comparison_values():
+    # Table 3's nine parameters with a known answer: y = 3 z_K_p + z_k_lambda (75 / 25 %)
+    from gearwalk.paper import PAPER, TABLE3, TABLE3_RANGES
+
+    rng = np.random.default_rng(3)
+    df = pd.DataFrame({k: rng.uniform(lo, hi, 300) for k, (lo, hi) in TABLE3_RANGES.items()})
+    z = {k: 2 * (df[k] - lo) / (hi - lo) - 1 for k, (lo, hi) in TABLE3_RANGES.items()}
     for c in ("x_f", "lambda_max", "A_lambda", "A_lambda_hf", "A_Mb_hf"):
-        df[c] = z["a"]
+        df[c] = 3 * z["K_p"] + z["k_lambda"]
     df["status"] = "ok"
-    r = contributions(df, RANGES, model="linear", bootstrap=0)
+    r = contributions(df, TABLE3_RANGES, model="linear", bootstrap=0)
     wide, summary = compare_with_paper(r)
-    assert {"x_f", "x_f_paper", "x_f_diff", "average"} <= set(wide.columns)
-    assert len(summary["our_top5"]) == 3  # only three parameters here
+    # ours, the paper's (as typed from Table 3) and ours - paper, per cell
+    assert wide.loc["K_p", "x_f"] == pytest.approx(75.0, abs=1e-6)
+    assert wide.loc["K_p", "x_f_paper"] == TABLE3["K_p"][0] == 24.04
+    assert wide.loc["K_p", "x_f_diff"] == pytest.approx(75.0 - 24.04, abs=1e-6)
+    assert wide.loc["c_tx", "lambda_max_diff"] == pytest.approx(0.0 - 5.05, abs=1e-6)
+    assert wide.loc["k_lambda", "average_diff"] == pytest.approx(25.0 - 16.29, abs=1e-6)
+    assert summary["our_top5"][:2] == ["K_p", "k_lambda"]
+    assert set(summary["top5_overlap"]) >= {"K_p", "k_lambda"}
+    assert summary["paper_top5"] == list(PAPER.table3_top5)
+
+
+def test_paper_table3_as_typed():
+    # every column of Table 3 sums to 100 % (its caption), within the rounding of the
+    # published two decimals, and the average column is the mean of the five
+    from gearwalk.paper import TABLE3
+
+    t = np.array(list(TABLE3.values()))
+    np.testing.assert_allclose(t[:, :5].sum(axis=0), 100.0, atol=0.1)
+    np.testing.assert_allclose(t[:, :5].mean(axis=1), t[:, 5], atol=0.02)
