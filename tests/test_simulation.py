@@ -258,3 +258,21 @@ def test_unowned_view_shares_memory_and_needs_a_contiguous_array():
     assert a[2] == -1.0 and v.shape == a.shape
     with pytest.raises(ValueError, match="C-contiguous"):
         _unowned(a[::2])
+
+
+def test_user_api_repr_plot_and_batch_inputs(tmp_path):
+    r = gw.simulate()
+    text = repr(r)
+    assert text.startswith("SimulationResult(ok:") and len(text) < 200
+    assert f"x_f {gw.criteria(r)['x_f']:.1f} m" in text
+    b = gw.simulate({"K_p": 500.0})
+    fig = gw.plot([r, b], path=tmp_path / "runs.png")
+    assert (tmp_path / "runs.png").stat().st_size > 20000 and (tmp_path / "runs.svg").exists()
+    assert "K_p=500" in fig.axes[0].get_legend().get_texts()[1].get_text()
+    df = gw.simulate_batch([{"K_p": 800.0}, {"K_p": 200.0, "K_D": 3.0}])
+    assert list(df.columns[:2]) == ["K_p", "K_D"] and df["K_p"].tolist() == [800.0, 200.0]
+    assert np.isnan(df["K_D"].iloc[0]) or df["K_D"].iloc[0] is None
+    single = gw.criteria(gw.simulate({"K_p": 200.0, "K_D": 3.0}))
+    assert df["x_f"].iloc[1] == single["x_f"]  # the row is the run it names
+    plain = gw.simulate_batch([{"K_p": 800.0}], with_inputs=False)
+    assert plain.columns[0] == "x_f"

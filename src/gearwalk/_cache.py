@@ -43,3 +43,5 @@ def source_digest() -> str:
 
 
 CACHE_DIR = configure()
+# no compiled code cached for this source yet: the first simulation compiles (about 10 s)
+COLD = not (CACHE_DIR.is_dir() and any(CACHE_DIR.rglob("*.nbi")))

@@ -189,7 +189,7 @@ def evaluate(problem: Problem, U, stage: str) -> pd.DataFrame:
     """Simulate unit-cube points ``U`` and record them (variables, criteria, g, F)."""
     X = problem.to_physical(U)
     over = [dict(zip(problem.names, map(float, x))) for x in X]
-    df = simulate_batch(over, base=problem.base, settings=problem.settings, model=None,
+    df = simulate_batch(over, base=problem.base, settings=problem.settings, model=None, with_inputs=False,
                         threads=problem.threads)
     G = constraint_values(df, problem.references, problem.constraints)
     objective = df[problem.objective].to_numpy() / problem.references[f"{problem.objective}0"]

@@ -82,6 +82,54 @@ def fig4(series: dict, path, title="Fig. 4: baseline (this model)"):
     _save(fig, path)
 
 
+def plot_runs(results, labels=None, path=None, title=None):
+    """Fig. 4's panels for one or more runs overlaid (``gearwalk.plot``).
+
+    Parameters
+    ----------
+    results : sequence of SimulationResult (or DataFrames of their series)
+    labels : sequence of str, optional
+        One per run (default: the parameters in which each differs from the first).
+    path : path-like, optional
+        Where to write the figure (PNG with an SVG beside it, or any matplotlib format).
+    title : str, optional
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    frames = [r.to_frame() if hasattr(r, "to_frame") else r for r in results]
+    if labels is None:
+        params = [getattr(r, "params", {}) for r in results]
+        labels = []
+        for i, p in enumerate(params):
+            diff = {k: v for k, v in p.items() if params and params[0].get(k) != v}
+            labels.append(", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
+                                    for k, v in list(diff.items())[:3]) or f"run {i + 1}")
+    fig, ax = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    for label, df in zip(labels, frames):
+        ax[0, 0].plot(df["t"], df["x_f"], label=label)
+        ax[0, 1].plot(df["t"], df["sigma"], lw=0.8, label=label)
+        ax[1, 0].plot(df["t"], df["lambda"], lw=0.8, label=label)
+        ax[1, 1].plot(df["t"], df["M_b"], lw=0.8, label=label)
+    ax[0, 1].plot(frames[0]["t"], frames[0]["sigma_ref"], "k--", lw=0.8,
+                  label=r"target $\sigma_{ref}$ (first run)")
+    for a, lab in zip(ax.flat, ["(a) taxiing distance $x_f$ [m]", r"(b) slip $\sigma$ [-]",
+                                r"(c) gear-walk angle $\lambda$ [rad]",
+                                "(d) brake torque $M_b$ [N m]"]):
+        a.set_title(lab, fontsize=10)
+        a.grid(alpha=0.3)
+    ax[0, 1].set_ylim(-0.1, 1.05)
+    for a in ax[1]:
+        a.set_xlabel("t [s]")
+    ax[0, 0].legend(fontsize=8)
+    fig.suptitle(title or "gearwalk: " + " vs ".join(labels[:3]))
+    fig.tight_layout()
+    if path is not None:
+        _save(fig, path)
+    return fig
+
+
 def _fft_window(df, col, t0, t1):
     seg = df[(df["t"] >= t0) & (df["t"] < t1)][col].to_numpy()
     seg = seg - seg.mean()

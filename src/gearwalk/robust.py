@@ -64,7 +64,7 @@ def on_conditions(designs: list, conditions, model: dict, settings=None, threads
                 for c in (*CRITERIA_WIDE, "status")]
         return pd.DataFrame(columns=[*cols, "n_ok", "worst_lambda_max"])
     runs = [{**d, "runway": rw, "sink_speed": float(v)} for d in designs for rw, v in conditions]
-    df = simulate_batch(runs, base=base, settings=settings, threads=threads, model=None)
+    df = simulate_batch(runs, base=base, settings=settings, threads=threads, model=None, with_inputs=False)
     k = len(conditions)
     rows = []
     for i in range(len(designs)):

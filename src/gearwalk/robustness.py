@@ -76,7 +76,7 @@ def grid(designs: dict, runways, sink_speeds, model: dict, settings: dict | None
     """
     cells = list(itertools.product(designs, runways, sink_speeds))
     over = [{**designs[d], "runway": rw, "sink_speed": float(v)} for d, rw, v in cells]
-    res = simulate_batch(over, base=model, settings=settings, threads=threads, model=None)
+    res = simulate_batch(over, base=model, settings=settings, threads=threads, model=None, with_inputs=False)
     out = pd.concat([pd.DataFrame(cells, columns=["design", "runway", "sink_speed"]), res], axis=1)
     log.info("grid: %d runs, status %s", len(out), out["status"].value_counts().to_dict())
     return out

@@ -295,6 +295,19 @@ class SimulationResult:
     def __getitem__(self, name):
         return self.series[:, COL[name]]
 
+    def __repr__(self) -> str:
+        c = self.criteria()
+        return (f"SimulationResult({self.status}: {self.series.shape[0]} periods to "
+                f"t = {self.series[-1, C_T]:.2f} s, x_f {c['x_f']:.1f} m, lambda_max "
+                f"{c['lambda_max']:.4f} rad, sigma_max {c['sigma_max']:.3f}, {self.steps} steps)")
+
+    def plot(self, path=None, label: str = "this run", title: str | None = None):
+        """Fig. 4's panels of this run (taxiing distance, slip, gear walk, brake torque);
+        written to ``path`` when given, and the figure returned."""
+        from .plotting import plot_runs
+
+        return plot_runs([self], [label], path, title)
+
     @property
     def brake_index(self) -> int:
         """Row of the brake onset."""
@@ -308,6 +321,21 @@ class SimulationResult:
                                  self.params["dt_ctrl"], settings)
         c["status"] = self.status
         return c
+
+
+_NOTICE = {"shown": False}
+
+
+def _compile_notice() -> None:
+    """Say once, on a cold cache, that the first run compiles the simulator."""
+    from . import _cache
+
+    if _cache.COLD and not _NOTICE["shown"]:
+        import sys
+
+        _NOTICE["shown"] = True
+        print("gearwalk: compiling the simulator for this version of the code (about 10 s, "
+              f"once; cached in {_cache.CACHE_DIR})", file=sys.stderr, flush=True)
 
 
 def n_rows(params: dict) -> int:
@@ -335,6 +363,7 @@ def simulate(overrides: dict | None = None, model: str | None = DEFAULT_SET
     params = resolve(overrides, model)
     p = pack(params)
     total = n_rows(params)
+    _compile_notice()
     cap = min(total, INITIAL_ROWS)
     while True:  # memory follows the simulated time, not the allowed time
         rec = np.empty((cap, N_COL))
@@ -354,8 +383,8 @@ def set_threads(n: int | None):
 
 
 def simulate_batch(overrides_list, base: dict | None = None, settings: dict | None = None,
-                   threads: int | None = None, model: str | None = DEFAULT_SET
-                   ) -> pd.DataFrame:
+                   threads: int | None = None, model: str | None = DEFAULT_SET,
+                   with_inputs: bool = True) -> pd.DataFrame:
     """Simulate many parameter sets in parallel and return their criteria.
 
     Parameters
@@ -370,18 +399,24 @@ def simulate_batch(overrides_list, base: dict | None = None, settings: dict | No
         Worker threads (default: all cores numba sees).
     model : str, optional
         The named parameter set under ``base`` (:func:`simulate`).
+    with_inputs : bool
+        Begin each row with its run's overrides (one column per parameter named in
+        ``overrides_list``), so rows are matched to runs by content, not position.
 
     Returns
     -------
     DataFrame
-        One row per run: the criteria of :data:`gearwalk.performance.CRITERIA`,
-        ``status``, ``steps`` (RK4 steps) and ``run_time`` (wall time of the
-        run and its criteria on its worker thread [s]). A diverged or unfinished run keeps its row.
+        One row per run, in the order given: its overrides (``with_inputs``), the criteria
+        of :data:`gearwalk.performance.CRITERIA`, ``status``, ``steps`` (RK4 steps) and
+        ``run_time`` (wall time of the run and its criteria on its worker thread [s]). A
+        diverged or unfinished run keeps its row.
     """
     rows = [resolve({**(base or {}), **o}, model) for o in overrides_list]
     if not rows:
         return pd.DataFrame(columns=[*CRITERIA, "status", "steps", "run_time"])
+    overrides_list = list(overrides_list)
     P = np.stack([pack(r) for r in rows])
+    _compile_notice()
     n_max = max(n_rows(r) for r in rows)
     crit = np.empty((len(rows), N_CRIT))
     status = np.empty(len(rows), dtype=np.int64)
@@ -397,5 +432,11 @@ def simulate_batch(overrides_list, base: dict | None = None, settings: dict | No
     df["status"] = [STATUS[s] for s in status]
     df["steps"] = steps
     df["run_time"] = run_time
+    if with_inputs:
+        keys = list(dict.fromkeys(k for o in overrides_list for k in o))
+        keys = [k for k in keys if k not in df.columns]
+        inputs = pd.DataFrame([{k: o.get(k) for k in keys} for o in overrides_list],
+                              columns=keys)
+        df = pd.concat([inputs, df], axis=1)
     return df
 

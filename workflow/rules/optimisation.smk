@@ -69,7 +69,9 @@ rule optima:
     input:
         reference=REFERENCE,
         optima=expand(f"{RESULTS}/optimisation/{{case}}/optimum.json", case=CASES),
-        paper=expand(f"{RESULTS}/optimisation/{{case}}/paper_optimiser.json", case=CASES),
+        paper=expand(
+            f"{RESULTS}/optimisation/{{case}}/paper_optimiser.json", case=CASES
+        ),
         baseline=BASELINE_CRITERIA,
     output:
         series=f"{RESULTS}/optimisation/series.parquet",

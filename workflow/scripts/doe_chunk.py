@@ -17,7 +17,7 @@ rows = samples.iloc[chunk_rows(len(samples), sm.params.chunks, chunk)].reset_ind
 names = [c for c in rows.columns if c != "sample_id"]
 t0 = time.perf_counter()
 res = simulate_batch(rows[names].to_dict("records"), base=sm.params.model, model=None,
-                     settings=sm.params.criteria, threads=sm.threads)
+                     settings=sm.params.criteria, threads=sm.threads, with_inputs=False)
 elapsed = time.perf_counter() - t0
 out = pd.concat([rows, res], axis=1)
 log.info("chunk %d/%d: %d samples in %.2f s, status %s", chunk + 1, sm.params.chunks, len(out),

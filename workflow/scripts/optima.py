@@ -39,7 +39,7 @@ for case, path, ppath in zip(sm.params.cases, sm.input.optima, sm.input.paper):
     published = reference.optima.get(case)
     if published:  # the paper's design, run on this model
         v = {k: float(x) for k, x in published["variables"].items()}
-        c = simulate_batch([{**model, **v}], model=None).iloc[0]
+        c = simulate_batch([{**model, **v}], model=None, with_inputs=False).iloc[0]
         extra.append(row("this model: the paper's design", v, c, None))
     for variant, r in read_json(ppath)["variants"].items():
         extra.append(row(f"this model: the paper's optimiser ({variant})", r["variables"],
@@ -50,7 +50,8 @@ for case, path, ppath in zip(sm.params.cases, sm.input.optima, sm.input.paper):
     names = [k for k in t.columns if k in opt.variables]
     designs = [{k: float(r[k]) for k in names if pd.notna(r[k])} for _, r in t.iterrows()]
     for rw in ("wet", "icy"):
-        res = simulate_batch([{**model, **d, "runway": rw} for d in designs], model=None)
+        res = simulate_batch([{**model, **d, "runway": rw} for d in designs], model=None,
+                             with_inputs=False)
         t[f"x_f_{rw}"] = res["x_f"].to_numpy()
         t[f"lambda_max_{rw}"] = res["lambda_max"].to_numpy()
     first = t["source"].str.startswith(reference.name)

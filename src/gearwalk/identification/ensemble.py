@@ -148,7 +148,7 @@ def ensemble_study(members: list, cases: dict, settings: dict, references: str =
         drows.append(table)
         eff = _published_effects(table)
         baseline = simulate_batch([m["model"]], settings=criteria_settings, threads=threads,
-                                  model=None).iloc[0]
+                                  model=None, with_inputs=False).iloc[0]
         refs = references_from(references, baseline, reference)
         mrows.append({"member": label, "form": m["form"], "J_all": m["J_all"], **m["values"]})
         model = resolve(m["model"])

@@ -142,7 +142,7 @@ def evaluate_values(form: Form, values_list, tolerances=None, designs=None, thre
     """
     designs = designs or published_designs(reference)
     runs = [{**form.options, **v, **d["overrides"]} for v in values_list for d in designs]
-    df = simulate_batch(runs, threads=threads, model=None) if runs else pd.DataFrame()
+    df = simulate_batch(runs, threads=threads, model=None, with_inputs=False) if runs else pd.DataFrame()
     n = len(designs)
     scores, tables, secondaries = [], [], []
     for i in range(len(values_list)):
@@ -231,7 +231,7 @@ def table3_evidence(model: dict, ranges: dict | None = None, n: int = 120, seed:
     X = samples[list(ranges)] if samples is not None else table3_sample(ranges, n, seed)
     runs = X.to_dict("records")
     df = simulate_batch(runs, base=model, settings=criteria_settings, threads=threads,
-                        model=None)
+                        model=None, with_inputs=False)
     df = pd.concat([X.reset_index(drop=True), df], axis=1)
     res = contributions(df, ranges, outputs=TABLE3_RESPONSES, model=regression, bootstrap=0,
                         n_samples=len(df))
