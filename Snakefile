@@ -15,6 +15,7 @@ include: "workflow/rules/optimisation.smk"
 include: "workflow/rules/pareto.smk"
 include: "workflow/rules/robustness.smk"
 include: "workflow/rules/robust.smk"
+include: "workflow/rules/uncertain.smk"
 include: "workflow/rules/report.smk"
 
 
@@ -26,6 +27,7 @@ rule all:
         rules.validation.output,
         expand(rules.identify_form.output, form=FORMS),
         rules.identify_tradeoff.output if TRADEOFF else [],
+        rules.identify_members.output,
         rules.identify_ensemble.output,
         rules.identify.output,
         rules.doe_sample.output,
@@ -42,4 +44,5 @@ rule all:
         rules.fig12.output,
         rules.robustness.output,
         rules.robust.output,
+        rules.uncertain.output,
         rules.report.output,

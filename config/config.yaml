@@ -245,3 +245,22 @@ robust:
   init_spread: 0.2    # initial population within +-20 % of each range around the nominal pick
   x_f_factor: 1.0
   t_max: 60.0         # s; icy runways take about 25 s
+
+# Design under model uncertainty (beyond the paper): the case's variables optimised over every
+# admissible calibration of the identification's ensemble (and the study model) x the
+# conditions below; objective the worst case of lambda_max over them (or mean + k std),
+# feasible only if Eqs. 15-18 hold on every member (each against its own baseline). A
+# single-objective search from the case's nominal optimum, then a small NSGA-II on
+# [objective, worst x_f on the nominal condition]; about 90 s on 2 cores.
+uncertain:
+  case: feedforward
+  runways: [dry, wet, icy]
+  sink_speeds: [0.5, 2.0]
+  aggregate: worst    # worst | mean_std
+  k: 2.0              # the multiple of the standard deviation for mean_std
+  t_max: 60.0
+  starts: 3           # pattern searches: the nominal optimum and the best spread-out screened points
+  screen: 24
+  pattern_search: {initial_step: 0.1, min_step: 1.0e-2, max_evaluations: 50}
+  nelder_mead: {max_evaluations: 20, xatol: 1.0e-3, fatol: 1.0e-5}
+  nsga2: {pop_size: 12, generations: 8, seed: 7, init_spread: 0.2}

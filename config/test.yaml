@@ -52,3 +52,11 @@ robustness:
 robust:
   pop_size: 6
   generations: 2
+uncertain:
+  starts: 1
+  screen: 0
+  runways: [dry]
+  sink_speeds: [0.5]
+  pattern_search: {initial_step: 0.25, min_step: 0.2, max_evaluations: 6}
+  nelder_mead: {max_evaluations: 2}
+  nsga2: {pop_size: 4, generations: 2}

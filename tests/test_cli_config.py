@@ -122,8 +122,9 @@ def test_config_model_package_default_and_simulate_agree():
     model = study_model(cfg["model"])
     assert model == resolve({}, sets.DEFAULT)
     assert gw.simulate(model, model=None).params == gw.simulate().params == model
-    assert gw.simulate_batch([{}]).drop(columns="run_time").equals(
-        gw.simulate_batch([model], model=None).drop(columns="run_time"))
+    # (with_inputs=False: the override columns differ by construction, {} against all)
+    assert gw.simulate_batch([{}], with_inputs=False).drop(columns="run_time").equals(
+        gw.simulate_batch([model], model=None, with_inputs=False).drop(columns="run_time"))
 
 
 def test_parameter_sets_name_a_source_for_every_value():

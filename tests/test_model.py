@@ -243,7 +243,7 @@ def test_period_start_evaluation_equals_the_braked_derivatives():
                 k1[11] = model.spin_acceleration(T_o, y[11], M_b, tab)
                 if y[11] == 0.0 and abs(T_o) <= M_b:  # as the kernel completes it
                     ab[model.AB_A11] = 0.0
-                L_ref = model.rhs_linearised(y, p, M_b, ref, tab, ab_ref)[0]
+                model.rhs_linearised(y, p, M_b, ref, tab, ab_ref)
                 assert np.array_equal(k1, ref) and np.array_equal(ab, ab_ref)
                 plain = np.empty(12)  # the stages' evaluation: the same without the mode
                 assert model.rhs(y, p, M_b, plain, tab) == (0.0, delta, F_z, R_g, v_w, sigma,

@@ -190,7 +190,9 @@ def test_case_bounds_change_reruns_that_case_and_its_users(study):
 
 def test_nsga2_generations_change_reruns_nsga2_and_its_readers(study):
     jobs = jobs_after(study, {"nsga2": {"generations": 4}})
-    assert jobs == {"nsga2": 1, "fig12": 1, "robustness": 1, "robust": 1, "report": 1}
+    # the uncertain stage's front starts from the runway-robust pick
+    assert jobs == {"nsga2": 1, "fig12": 1, "robustness": 1, "robust": 1, "uncertain": 1,
+                    "report": 1}
 
 
 def test_optimisation_settings_do_not_rerun_doe(study):
@@ -216,7 +218,8 @@ def test_bad_config_fails_at_start(study, tmp_path, patch, needle):
     assert not (wd / "results_test").exists() and not (wd / "results").exists()
 
 
-FIGURES = ("fig4", "fig6", "ident_trend", "ident_tradeoff_figure", "sensitivity_figure", "gsa_figure", "fig8", "fig12",
+FIGURES = ("fig4", "fig6", "ident_trend", "ident_tradeoff_figure", "uncertain_figure",
+           "sensitivity_figure", "gsa_figure", "fig8", "fig12",
            "hv_figure", "heatmap", "fig9", "fig10", "robust_figure")
 
 

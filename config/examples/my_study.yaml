@@ -28,3 +28,5 @@ nsga2:
   center_case: null                # NSGA-II starts around the middle of its ranges
 robustness:
   figure_design: quiet_gear
+uncertain:
+  case: quiet_gear                 # the uncertainty-robust design of the own case

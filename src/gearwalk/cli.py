@@ -83,6 +83,14 @@ def check_output(path, what: str, suffixes) -> Path:
         raise CliError(f"{what} {path}: {parent} is a file, not a folder")
     if not os.access(parent, os.W_OK | os.X_OK):
         raise CliError(f"{what} {path}: cannot write in {parent} (permission denied)")
+    import tempfile
+
+    try:  # os.access says yes to root on read-only file systems (/proc, a ro mount): probe
+        with tempfile.NamedTemporaryFile(dir=parent, prefix=".gearwalk-probe-"):
+            pass
+    except OSError as exc:
+        raise CliError(f"{what} {path}: cannot write in {parent} ({exc.strerror or exc})") \
+            from None
     return path
 
 

@@ -198,6 +198,19 @@ def study_model(model_cfg: dict | None) -> dict:
         raise ConfigError(f"model: {exc}") from None
 
 
+def check_uncertain(u: dict, config: dict, model: dict) -> None:
+    """The ``uncertain`` section: its case is an optimisation case with a start it can take
+    from, and its t_max is beyond brake onset."""
+    cases = (config.get("optimisation") or {}).get("cases", {})
+    if u["case"] not in cases:
+        raise ConfigError(f"uncertain.case: {u['case']!r} is not an optimisation case; allowed: "
+                          + ", ".join(cases))
+    try:
+        resolve({**model, "t_max": u["t_max"]})
+    except ParameterError as exc:
+        raise ConfigError(f"uncertain.t_max: {exc}") from None
+
+
 def check_config(config: dict) -> None:
     """Check a whole study configuration; raise :class:`ConfigError` on the first fault.
 
@@ -212,6 +225,8 @@ def check_config(config: dict) -> None:
     if config.get("optimisation") is not None and not config["optimisation"].get("cases"):
         raise ConfigError("optimisation.cases: every case was removed; allowed: at least one")
     model = study_model(config.get("model"))
+    if config.get("uncertain"):
+        check_uncertain(config["uncertain"], without_removed(config), model)
     if config.get("reference_data"):
         from .paper import load_reference
 

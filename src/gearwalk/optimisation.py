@@ -233,7 +233,7 @@ def pattern_search(problem: Problem, u0, initial_step=0.125, min_step=1.0e-3,
     """
     n = len(u0)
     u = np.clip(np.asarray(u0, dtype=float), 0.0, 1.0)
-    F = float(evaluate(problem, u[None, :], "pattern_search")["penalised"].iloc[0])
+    F = float(problem.evaluate(u[None, :], "pattern_search")["penalised"].iloc[0])
     evals = 1
     step = initial_step
     it = 0
@@ -251,7 +251,7 @@ def pattern_search(problem: Problem, u0, initial_step=0.125, min_step=1.0e-3,
             step *= 0.5
             continue
         poll = np.array(poll[: max(1, max_evaluations - evals)])
-        Fp = evaluate(problem, poll, "pattern_search")["penalised"].to_numpy()
+        Fp = problem.evaluate(poll, "pattern_search")["penalised"].to_numpy()
         evals += len(poll)
         j = int(np.argmin(Fp))
         if Fp[j] < F - 1.0e-12:
@@ -347,7 +347,7 @@ def _start_points(problem: Problem, start: dict, starts: int, seed: int, screen:
     if screen <= 0:
         return points + list(qmc.LatinHypercube(d=d, seed=seed).random(starts - 1))
     U = qmc.LatinHypercube(d=d, seed=seed).random(screen)
-    F = evaluate(problem, U, "screening")["penalised"].to_numpy()
+    F = problem.evaluate(U, "screening")["penalised"].to_numpy()
     # best first, but at least 0.25 (unit cube) from every start already taken
     for i in np.argsort(F, kind="stable"):
         if len(points) >= starts:
@@ -366,7 +366,7 @@ def _nelder_mead(problem: Problem, u, step: float, nm: dict) -> None:
                                for i, e in enumerate(np.eye(len(u)))])
 
     def fun(v):
-        return float(evaluate(problem, v[None, :], "nelder_mead")["penalised"].iloc[0])
+        return float(problem.evaluate(v[None, :], "nelder_mead")["penalised"].iloc[0])
 
     minimize(fun, u, method="Nelder-Mead", bounds=[(0.0, 1.0)] * len(u),
              options={"maxfev": int(nm["max_evaluations"]), "xatol": nm["xatol"],

@@ -162,12 +162,15 @@ def _load_checkpoint(ckpt: Path | None, stamp: str):
     return by_gen, hv_rows
 
 
-def _fresh(problem, center, pop_size, generations, seed, init_spread, replay=None):
-    """A new NSGA-II around ``center`` (``replay``: checkpointed evaluations to take)."""
+def _fresh(problem, center, pop_size, generations, seed, init_spread, replay=None, seeds=()):
+    """A new NSGA-II around ``center`` (``replay``: checkpointed evaluations to take;
+    ``seeds``: designs placed in the initial population after ``center``)."""
     rng = np.random.default_rng(seed)
     c = problem.to_unit(center)
     X0 = np.clip(c + init_spread * (2.0 * rng.random((pop_size, len(c))) - 1.0), 0.0, 1.0)
     X0[0] = np.clip(c, 0.0, 1.0)
+    for i, d in enumerate(list(seeds)[:pop_size - 1], start=1):
+        X0[i] = np.clip(problem.to_unit({**center, **d}), 0.0, 1.0)
     algorithm = NSGA2(pop_size=pop_size, sampling=X0, eliminate_duplicates=True)
     algorithm.setup(_Moo(problem, generations, replay), termination=("n_gen", generations),
                     seed=seed, verbose=False)
@@ -196,7 +199,7 @@ def _front(algorithm, evals: pd.DataFrame, sort_by: str = "x_f") -> pd.DataFrame
 
 def run_nsga2(problem: Problem, center: dict, pop_size: int = 80, generations: int = 200,
               seed: int = 1, init_spread: float = 0.1, checkpoint=None,
-              stop_after=None) -> ParetoResult:
+              stop_after=None, seeds=()) -> ParetoResult:
     """NSGA-II on ``[x_f, lambda_max]`` with the problem's constraints.
 
     Parameters
@@ -211,6 +214,8 @@ def run_nsga2(problem: Problem, center: dict, pop_size: int = 80, generations: i
         NSGA-II settings.
     init_spread : float
         Half-width of the initial box around ``center``, as a fraction of each range.
+    seeds : sequence of dict, optional
+        Further designs put into the initial population (e.g. other stages' optima).
     checkpoint : path-like, optional
         File to checkpoint every generation to and resume from.
     stop_after : int, optional
@@ -224,6 +229,7 @@ def run_nsga2(problem: Problem, center: dict, pop_size: int = 80, generations: i
                 "base": problem.base, "refs": problem.references, "criteria": problem.settings,
                 "penalty": problem.penalty, "center": center, "pop_size": pop_size,
                 "generations": generations, "seed": seed, "init_spread": init_spread,
+                "seeds": [dict(d) for d in seeds],
                 "constraints": getattr(problem, "constraints", None),
                 "constraint_names": problem.constraint_names,
                 "conditions": getattr(problem, "conditions", None)}
@@ -238,7 +244,7 @@ def run_nsga2(problem: Problem, center: dict, pop_size: int = 80, generations: i
         log.info("resuming NSGA-II from generation %d of %d (replaying the checkpointed "
                  "evaluations)", len(hv_rows), generations)
     algorithm = _fresh(problem, center, pop_size, generations, seed, init_spread,
-                       state[0] if state else None)
+                       state[0] if state else None, seeds)
     if state is not None:
         try:
             for _ in range(len(hv_rows)):
@@ -249,7 +255,8 @@ def run_nsga2(problem: Problem, center: dict, pop_size: int = 80, generations: i
             ckpt.unlink(missing_ok=True)
             problem.records.clear()
             hv_rows = []
-            algorithm = _fresh(problem, center, pop_size, generations, seed, init_spread)
+            algorithm = _fresh(problem, center, pop_size, generations, seed, init_spread,
+                               seeds=seeds)
     resumed = len(hv_rows)
     bar = Progress(generations, "NSGA-II generations")
     bar.update(resumed)

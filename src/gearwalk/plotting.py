@@ -25,7 +25,7 @@ PRETTY = {"x_f": "$x_f$", "lambda_max": r"$\lambda_{max}$", "A_lambda": r"$A_\la
           "c_tx": "$c_{tx}$", "P_0": "$P_0$", "P_x": "$P_x$", "K_p": "$K_p$", "K_I": "$K_I$",
           "K_D": "$K_D$", "b": "$b$", "sigma": r"$\sigma$", "lambda": r"$\lambda$",
           "M_b": "$M_b$", "sigma_max": r"$\sigma_{max}$", "A_lambda_max": r"$A_{\lambda max}$",
-          "A_Mb_max": "$A_{Mb\,max}$"}
+          "A_Mb_max": r"$A_{Mb\,max}$"}
 
 
 def _pretty(name: str) -> str:
@@ -556,4 +556,51 @@ def tradeoff_figure(table, path, form: str = "", c_limit: float = 0.6):
     fig.suptitle(f"The 28 targets against Table 3: form {form} with {par} fixed at each value "
                  "and the rest refitted to the targets", fontsize=10)
     fig.tight_layout()
+    _save(fig, path)
+
+
+def uncertain_figure(long, price, front, path):
+    """Fig. "design under uncertainty": each pick on every admissible calibration.
+
+    (a) ``lambda_max`` per member: the worst over the conditions (markers) and the range
+    over them (bars); (b) ``x_f`` on the nominal condition per member; (c) the worst case
+    against the nominal price, one point per design, with the uncertainty NSGA-II's front.
+    """
+    designs = list(dict.fromkeys(long["design"]))
+    members = list(dict.fromkeys(long["member"]))
+    nominal = long["condition"].iloc[0]
+    fig, ax = plt.subplots(1, 3, figsize=(16, 4.8))
+    x = np.arange(len(members))
+    w = 0.8 / max(len(designs), 1)
+    for j, d in enumerate(designs):
+        g = long[long["design"] == d].groupby("member", sort=False)["lambda_max"]
+        hi, lo = g.max().reindex(members), g.min().reindex(members)
+        ax[0].bar(x + j * w, hi - lo, bottom=lo, width=w, alpha=0.35, color=f"C{j}")
+        ax[0].plot(x + j * w, hi, "o", color=f"C{j}", label=d)
+        n = long[(long["design"] == d) & (long["condition"] == nominal)].set_index("member")
+        ax[1].plot(x, n["x_f"].reindex(members), "o-", color=f"C{j}", label=d)
+    for a in ax[:2]:
+        a.set_xticks(x + 0.4 - w / 2 if a is ax[0] else x)
+        a.set_xticklabels(members, rotation=35, ha="right", fontsize=8)
+        a.grid(alpha=0.3)
+    ax[0].set_ylabel(r"$\lambda_{max}$ [rad]: worst over the conditions (bar: their range)")
+    ax[0].set_title("(a) gear walk on each admissible calibration", fontsize=10)
+    ax[1].set_ylabel(f"$x_f$ [m] on the nominal condition ({nominal})")
+    ax[1].set_title("(b) braking distance on each calibration", fontsize=10)
+    a = ax[2]
+    if len(front):
+        a.plot(front["worst_x_f_nominal"], front["worst_lambda_max"], ".", color="grey",
+               label="uncertainty NSGA-II front")
+    for j, (_, r) in enumerate(price.iterrows()):
+        a.plot(r["worst_x_f_nominal"], r["worst_lambda_max"], "s", color=f"C{j}",
+               label=r["design"])
+    a.set_xlabel("worst $x_f$ over the calibrations, nominal condition [m]")
+    a.set_ylabel(r"worst $\lambda_{max}$ over calibrations and conditions [rad]")
+    a.set_title("(c) worst cases", fontsize=10)
+    a.grid(alpha=0.3)
+    handles, labels = a.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8,
+               frameon=False)
+    fig.suptitle("Design under model uncertainty: the picks on every admissible calibration")
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
     _save(fig, path)

@@ -11,7 +11,6 @@ without results can check that the README says what the results said
 
 from __future__ import annotations
 
-import json
 import re
 from pathlib import Path
 
@@ -93,8 +92,26 @@ def _optima(s: dict) -> str:
     return "\n".join(lines)
 
 
+def _uncertain(s: dict) -> str:
+    u = s.get("uncertain")
+    if not u:
+        return "(the uncertain stage has not run)"
+    lines = [f"On {len(u['members'])} calibrations × {len(u['conditions'])} conditions:", "",
+             "| design | worst λ_max [rad] | worst x_f, nominal condition [m] | λ_max / x_f on "
+             "the study model [rad / m] | calibrations meeting Eqs. 15–18 |",
+             "|---|---|---|---|---|"]
+    n = len(u["members"])
+    for r in u["price"]:
+        lines.append(f"| {r['design']} | {r['worst_lambda_max']:.4f} | "
+                     f"{r['worst_x_f_nominal']:.1f} | {r['lambda_max_study_nominal']:.4f} / "
+                     f"{r['x_f_study_nominal']:.1f} | {r.get('members_meeting_eqs_15_18', n)} of "
+                     f"{n} |")
+    return "\n".join(lines + ["", " ".join(u["text"])])
+
+
 RENDERERS = {"verdicts": _verdict_table, "ranking": _ranking_table, "baseline": _baseline,
-             "tradeoff": _tradeoff, "optima": _optima}
+             "tradeoff": _tradeoff, "optima": _optima,
+             "uncertain": _uncertain}
 
 
 def render(summary: dict) -> dict:

@@ -358,6 +358,9 @@ def _load(inp: dict) -> dict:
                                                                             "feedforward")
     if inp.get("robust_picks"):
         d["robust_picks"] = pd.read_csv(inp["robust_picks"])
+    if inp.get("uncertain_price"):
+        d["uncertain_price"] = pd.read_csv(inp["uncertain_price"])
+        d["uncertain"] = read_json(inp["uncertain_optimum"])
     d["robustness_claims"] = robustness_claims(d["grid"], d["robustness_design"])
     return d
 
@@ -501,6 +504,89 @@ def robust_summary(picks: pd.DataFrame) -> tuple[pd.DataFrame, list[str]]:
     return wide.reset_index(), text
 
 
+def uncertain_summary(price: pd.DataFrame, info: dict) -> list[str]:
+    """Which design a practitioner should pick under model uncertainty, from the results.
+
+    A design is admissible for the pick if it meets Eqs. 15-18 on every calibration (each
+    against its own baseline) and stops on every condition; if none does, the paragraph says
+    so and states the trade between the baseline and the lowest worst case.
+    """
+    p = price.set_index("design")
+    out = []
+    n_m, n_c = len(info.get("members", [])), len(info.get("conditions", []))
+    cand = [d for d in ("nominal optimum", "runway-robust pick", "uncertainty-robust optimum",
+                        "uncertainty-robust front pick") if d in p.index]
+    if not cand:
+        return out
+    nom = "nominal optimum" if "nominal optimum" in p.index else cand[0]
+    n = p.loc[nom]
+    meets = (p["members_meeting_eqs_15_18"] if "members_meeting_eqs_15_18" in p.columns
+             else pd.Series(n_m, index=p.index))
+    lowest = min(cand, key=lambda d: (not p.loc[d, "all_ok"], p.loc[d, "worst_lambda_max"]))
+    full = [d for d in cand if meets[d] == n_m and p.loc[d, "all_ok"]]
+    rel = lambda a, b: 100.0 * (a / b - 1.0)  # noqa: E731
+
+    def violation(d):
+        if "max_violation" not in p.columns or not p.loc[d, "max_violation"] > 0:
+            return ""
+        return (f" (worst: {p.loc[d, 'max_violation_at']} exceeded by "
+                f"{100 * p.loc[d, 'max_violation']:.1f} %)")
+
+    out.append(f"Over the {n_m} admissible calibrations x {n_c} conditions the worst peak gear "
+               "walk is " + ", ".join(f"{p.loc[d, 'worst_lambda_max']:.4f} rad for the {d}"
+                                      for d in p.index) + ".")
+    out.append("Calibrations on which each design meets Eqs. 15-18 against the calibration's "
+               "own baseline: " + ", ".join(f"{d} {int(meets[d])} of {n_m}{violation(d)}"
+                                            for d in p.index) + ".")
+    if full:
+        best = min(full, key=lambda d: p.loc[d, "worst_lambda_max"])
+        b = p.loc[best]
+        if lowest != best:
+            out.append(f"The {lowest} has a lower worst case "
+                       f"({p.loc[lowest, 'worst_lambda_max']:.4f} rad) but breaks Eqs. 15-18 on "
+                       "some calibration.")
+        pick = (f"A practitioner who cannot know which calibration is the truth should take the "
+                f"{best}: the lowest worst case ({b['worst_lambda_max']:.4f} rad, "
+                f"{rel(b['worst_lambda_max'], n['worst_lambda_max']):+.1f} % against the {nom}) "
+                "of the designs that keep Eqs. 15-18 on every calibration and stop on every "
+                f"condition. On the study's own model at the nominal condition it gives lambda_max "
+                f"{b['lambda_max_study_nominal']:.4f} rad and x_f {b['x_f_study_nominal']:.1f} m "
+                f"(the {nom}: {n['lambda_max_study_nominal']:.4f} rad, "
+                f"{n['x_f_study_nominal']:.1f} m).")
+        out.append(pick)
+        return out
+    evals = info.get("evaluations")
+    found = (f" in {evals} evaluations" if evals else "")
+    closest = ""
+    if "uncertainty-robust optimum" in p.index and "max_violation" in p.columns:
+        r = p.loc["uncertainty-robust optimum"]
+        closest = (f" (the closest exceeds {r['max_violation_at']} by "
+                   f"{100 * r['max_violation']:.1f} %)")
+    out.append("No optimised design keeps Eqs. 15-18 on every calibration: the "
+               f"uncertainty-robust search found none{found}{closest}.")
+    if "baseline" in p.index:
+        base = p.loc["baseline"]
+        low = p.loc[lowest]
+        out.append(
+            "A practitioner who cannot know which calibration is the truth has a trade, not a "
+            "pick: keep the baseline gains if the braking distance must not grow on any "
+            f"calibration (worst case {base['worst_lambda_max']:.4f} rad), or take the {lowest}, "
+            f"which cuts the worst case by {-rel(low['worst_lambda_max'], base['worst_lambda_max']):.1f} % "
+            f"({low['worst_lambda_max']:.4f} rad) at the price of breaking Eqs. 15-18 on "
+            f"{n_m - int(meets[lowest])} of the {n_m} calibrations{violation(lowest)}; on the study's own model at the "
+            f"nominal condition it gives lambda_max {low['lambda_max_study_nominal']:.4f} rad and "
+            f"x_f {low['x_f_study_nominal']:.1f} m (baseline {base['lambda_max_study_nominal']:.4f} "
+            f"rad, {base['x_f_study_nominal']:.1f} m).")
+    if lowest != nom:
+        low = p.loc[lowest]
+        out.append(f"Against the {nom} it is {rel(low['worst_lambda_max'], n['worst_lambda_max']):+.1f} % "
+                   "in the worst-case lambda_max and "
+                   f"{rel(low['worst_x_f_nominal'], n['worst_x_f_nominal']):+.1f} % in the worst "
+                   "braking distance over the calibrations at the nominal condition "
+                   f"({low['worst_x_f_nominal']:.1f} against {n['worst_x_f_nominal']:.1f} m).")
+    return out
+
+
 def _contributions_table(long: pd.DataFrame, reference: Reference) -> pd.DataFrame:
     """Table 3 with the bootstrap intervals, one column per response: ``ours [low-high]``."""
     paper = reference.table3_frame()
@@ -559,6 +645,13 @@ def study_summary(d: dict, reference: Reference = PAPER, stage_times=None) -> di
     t = d.get("tables4_6")
     if t is not None and len(t):
         out["optima"] = json.loads(t.to_json(orient="records"))
+    u = d.get("uncertain_price")
+    if u is not None and len(u):
+        info = d.get("uncertain", {})
+        out["uncertain"] = {"members": info.get("members", []),
+                            "conditions": info.get("conditions", []),
+                            "price": json.loads(u.to_json(orient="records")),
+                            "text": uncertain_summary(u, info)}
     return out
 
 
@@ -608,14 +701,26 @@ def build_report(inp: dict, out_path, config: dict, root=".",
     robust_html = ""
     if "robust_picks" in d:
         wide, text = robust_summary(d["robust_picks"])
-        robust_html = jinja2.utils.markupsafe.Markup(
+        Markup = jinja2.utils.markupsafe.Markup
+        robust_html = Markup(
             "<p>Beyond the paper: the controller optimised on every runway and sink speed at "
             "once (worst-case lambda_max and nominal x_f; x_f within the baseline's on every "
             "condition). The nominal pick is the dry-runway NSGA-II's (lowest lambda_max "
             "with x_f within the baseline's), the robust pick the robust front's by the same "
             "rule.</p><ul>" + "".join(f"<li>{html.escape(t)}</li>" for t in text) + "</ul>"
-            + table(wide))
+        ) + table(wide)  # Markup + Markup: neither escaped again
+    uncertain_html = ""
+    if "uncertain_price" in d:
+        text = uncertain_summary(d["uncertain_price"], d["uncertain"])
+        conds = ", ".join("/".join(map(str, c)) for c in d["uncertain"].get("conditions", []))
+        uncertain_html = jinja2.utils.markupsafe.Markup(
+            "<p>Beyond the paper: the case's design optimised over every admissible calibration "
+            f"of the identification's ensemble (and the study model) x the conditions ({conds});"
+            " objective the worst case of lambda_max, feasible only if Eqs. 15-18 hold on "
+            "every calibration against its own baseline.</p><p id=\"uncertain-pick\">"
+            + html.escape(" ".join(text)) + "</p>") + table(d["uncertain_price"])
     page = env.get_template("report.html.j2").render(robust_html=robust_html,
+        uncertain_html=uncertain_html,
         reference=reference, banner=config_differences(config), verdicts=verdicts(d, reference),
         tol=TOL, d=d, figs=figs, differences=differences(d, reference), prov=prov,
         ranking=ranking, descriptions=d["ranking"][["form", "description", "values"]],

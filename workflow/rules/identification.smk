@@ -66,11 +66,34 @@ rule identify_tradeoff:
         "../scripts/identify_tradeoff.py"
 
 
-rule identify_ensemble:
+rule identify_members:
     input:
         reference=REFERENCE,
         results=expand(f"{IDENT_DIR}/forms/{{form}}/result.json", form=FORMS),
         histories=expand(f"{IDENT_DIR}/forms/{{form}}/history.parquet", form=FORMS),
+    output:
+        models=f"{IDENT_DIR}/ensemble/members.json",
+    log:
+        f"{RESULTS}/logs/identify_members.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/identify_members.tsv"
+    conda:
+        ENV
+    threads: workflow.cores
+    resources:
+        mem_mb=600,
+        runtime=5,
+    params:
+        selection={k: IDENT["ensemble"][k] for k in ("members", "spread", "refine")},
+        tolerances=IDENT["tolerances"],
+    script:
+        "../scripts/identify_members.py"
+
+
+rule identify_ensemble:
+    input:
+        reference=REFERENCE,
+        models=rules.identify_members.output.models,
     output:
         members=f"{IDENT_DIR}/ensemble/members.csv",
         designs=f"{IDENT_DIR}/ensemble/designs.csv",
@@ -87,7 +110,7 @@ rule identify_ensemble:
         mem_mb=600,
         runtime=5,
     params:
-        ensemble=IDENT["ensemble"],
+        ensemble={k: IDENT["ensemble"][k] for k in ("optimisation",)},
         cases={
             c: plain(config["optimisation"]["cases"][c])
             for c in IDENT["ensemble"]["cases"]

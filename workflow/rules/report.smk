@@ -22,6 +22,7 @@ BENCHMARKS = [
         "fig12",
         "robustness",
         "robust",
+        "uncertain",
     ]
 ]
 
@@ -69,6 +70,9 @@ rule report:
         fig10=rules.robustness.output.fig10,
         robust_picks=rules.robust.output.picks,
         robust_figure=rules.robust.output.figure,
+        uncertain_price=rules.uncertain.output.price,
+        uncertain_optimum=rules.uncertain.output.optimum,
+        uncertain_figure=rules.uncertain.output.figure,
     output:
         html=report(
             f"{RESULTS}/report/report.html",

@@ -235,6 +235,30 @@ properties:
       constraints: {type: array, items: {$ref: "#/definitions/constraint"}, minItems: 1}
     required: [variables, pop_size, generations, seed, init_spread, x_f_limit, t_max, center_case]
     additionalProperties: false
+  uncertain:
+    type: object
+    properties:
+      case: {type: string}
+      runways: {type: array, minItems: 1, uniqueItems: true, items: {enum: [dry, wet, icy]}}
+      sink_speeds: {type: array, minItems: 1, uniqueItems: true, items: {type: number, exclusiveMinimum: 0}}
+      aggregate: {enum: [worst, mean_std]}
+      k: {type: number, minimum: 0}
+      t_max: {type: number, exclusiveMinimum: 0}
+      starts: {type: integer, minimum: 1}
+      screen: {type: integer, minimum: 0}
+      pattern_search: {$ref: "#/definitions/pattern_search"}
+      nelder_mead: {$ref: "#/definitions/nelder_mead"}
+      nsga2:
+        type: object
+        properties:
+          pop_size: {type: integer, minimum: 4}
+          generations: {type: integer, minimum: 1}
+          seed: {type: integer, minimum: 0}
+          init_spread: {type: number, exclusiveMinimum: 0, maximum: 1}
+        required: [pop_size, generations, seed, init_spread]
+        additionalProperties: false
+    required: [case, runways, sink_speeds, aggregate, k, t_max, starts, screen, pattern_search, nelder_mead, nsga2]
+    additionalProperties: false
   robust:
     type: object
     properties:
@@ -254,5 +278,5 @@ properties:
       figure_design: {type: string}
     required: [runways, sink_speeds, figure_design]
     additionalProperties: false
-required: [model, criteria, identification, doe, sensitivity, gsa, optimisation, nsga2, robustness, robust]
+required: [model, criteria, identification, doe, sensitivity, gsa, optimisation, nsga2, robustness, robust, uncertain]
 additionalProperties: false

@@ -1,6 +1,6 @@
 """Robust design: NSGA-II across every runway and sink speed, against the nominal front."""
 
-from gearwalk.io import read_metadata, read_parquet, setup_logging, write_csv, write_parquet
+from gearwalk.io import read_parquet, setup_logging, write_csv, write_parquet
 from gearwalk.optimisation import references_from
 from gearwalk.paper import reference_from_input
 from gearwalk.pareto import run_nsga2
