@@ -142,9 +142,7 @@ def _energy_trace(overrides, om_factor, M_b, periods):
     v = [y[6]]
     for _ in range(periods):
         _, delta, F_z, R_g, v_w, sigma, f, T_o = model.rhs_linearised(y, p, 0.0, k1, tab, ab)
-        k1[11] = model.spin_acceleration(T_o, y[11], M_b, tab)
-        if y[11] == 0.0 and abs(T_o) <= M_b:
-            ab[model.AB_A11] = 0.0
+        model.apply_brake(k1, ab, T_o, y[11], M_b, tab, True)
         n = substeps(c, p, tab, F_z, R_g, v_w, sigma, y[11], M_b)
         advance(y, p, M_b, n, p[INDEX["dt_ctrl"]], True, k1, k2, k3, k4, tmp, tab, ab)
         E.append(model.energy(y, p))

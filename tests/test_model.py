@@ -240,9 +240,7 @@ def test_period_start_evaluation_equals_the_braked_derivatives():
                 ab, ab_ref = np.empty(model.N_AB), np.empty(model.N_AB)
                 L, delta, F_z, R_g, v_w, sigma, f, T_o = model.rhs_linearised(
                     y, p, 0.0, k1, tab, ab)
-                k1[11] = model.spin_acceleration(T_o, y[11], M_b, tab)
-                if y[11] == 0.0 and abs(T_o) <= M_b:  # as the kernel completes it
-                    ab[model.AB_A11] = 0.0
+                model.apply_brake(k1, ab, T_o, y[11], M_b, tab, True)  # as the kernel does
                 model.rhs_linearised(y, p, M_b, ref, tab, ab_ref)
                 assert np.array_equal(k1, ref) and np.array_equal(ab, ab_ref)
                 plain = np.empty(12)  # the stages' evaluation: the same without the mode

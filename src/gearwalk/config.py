@@ -226,7 +226,7 @@ def check_config(config: dict) -> None:
         raise ConfigError("optimisation.cases: every case was removed; allowed: at least one")
     model = study_model(config.get("model"))
     if config.get("uncertain"):
-        check_uncertain(config["uncertain"], without_removed(config), model)
+        check_uncertain(config["uncertain"], config, model)
     if config.get("reference_data"):
         from .paper import load_reference
 

@@ -39,9 +39,9 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
+from .model import V_EPS
 from .parameters import INDEX, brake_index
 
 # controller-state slots (the array `cs` of N_CS floats, zero at touchdown)
@@ -59,7 +59,12 @@ I_KAW, I_IMIN, I_IMAX, I_DELAY, I_RUP, I_RDN = (INDEX[k] for k in (
     "K_aw", "I_min", "I_max", "delay", "rate_up", "rate_down"))
 I_VALVE, I_HYST, I_V2 = INDEX["valve"], INDEX["brake_hysteresis"], INDEX["v2_a00"]
 I_LAG, I_TAUT = INDEX["lag"], INDEX["tau_torque"]
-V_GUARD = 0.5  # m/s, the slip denominator's guard (gearwalk.model.V_EPS)
+
+
+@njit(cache=True, inline="always")
+def _lag_alpha(dtc, tau):
+    """A first-order lag's per-period gain, ``1 - exp(-dt_ctrl / tau)`` (1: no lag)."""
+    return 1.0 if tau <= 0.0 else 1.0 - math.exp(-dtc / tau)
 
 
 @njit(cache=True)
@@ -89,7 +94,7 @@ def measured_slip(sigma, v_w, omega_w, R_g, hub):
     """The slip the controller sees: Eq. 10's ``sigma`` (tyre speed), or with ``hub`` the
     same from the hub speed ``omega_w``."""
     if hub:
-        return (v_w - omega_w * R_g) / max(v_w, V_GUARD)
+        return (v_w - omega_w * R_g) / max(v_w, V_EPS)
     return sigma
 
 
@@ -139,8 +144,7 @@ def actuator_setup(p):
     dtc = p[I_DTC]
     du, dd = p[I_RUP] * dtc, p[I_RDN] * dtc
     lag = int(p[I_LAG] + 0.5)  # 0 pressure, 1 torque, 2 both
-    tau = p[I_TAU]
-    alpha = 1.0 if tau <= 0.0 else 1.0 - math.exp(-dtc / tau)
+    alpha = _lag_alpha(dtc, p[I_TAU])
     return (float(int(round(p[I_DELAY] / dtc))), du, dd,
             1.0 if (du < math.inf or dd < math.inf) else 0.0, 1.0 if lag != 1 else 0.0,
             1.0 if p[I_VALVE] > 0.5 else 0.0, alpha, p[I_V2], p[I_V2 + 1], p[I_V2 + 2],
@@ -179,8 +183,7 @@ def brake_setup(p):
     Eq. 13's ``k_1 = M_sm / (P_m - P_0)`` and Eq. 14's ``k_2 = M_sm / (P_x - P_0)``."""
     P_0, M_sm = p[I_P0], p[I_MSM]
     lag = int(p[I_LAG] + 0.5)
-    tau = p[I_TAUT]
-    alpha = 1.0 if tau <= 0.0 else 1.0 - math.exp(-p[I_DTC] / tau)
+    alpha = _lag_alpha(p[I_DTC], p[I_TAUT])
     return (P_0, M_sm / (p[I_PM] - P_0), M_sm / (p[I_PX] - P_0), M_sm,
             1.0 if p[I_HYST] < 0.5 else 0.0, 1.0 if lag != 0 else 0.0, alpha)
 
@@ -204,10 +207,3 @@ def brake(P_b, cs, c):
     else:
         cs[CS_MB] = M_12
     return cs[CS_MB]
-
-
-def stage_constants(p: np.ndarray) -> dict:
-    """The constants of every stage for the packed parameters ``p`` (for inspection and
-    the tests)."""
-    return {"target": target_setup(p), "pid": pid_setup(p), "actuator": actuator_setup(p),
-            "brake": brake_setup(p)}

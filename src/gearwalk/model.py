@@ -182,7 +182,7 @@ def tyre_state(y, p):
 
 
 @njit(cache=True)
-def derivatives(y, p, M_b, out, w, want_rate=False):
+def derivatives(y, p, M_b, out, w):
     """Fill ``out`` with dy/dt for state ``y`` under brake torque ``M_b``.
 
     Parameters
@@ -197,17 +197,13 @@ def derivatives(y, p, M_b, out, w, want_rate=False):
         Written in place.
     w : ndarray
         Work array of :func:`prepare` for ``p``.
-    want_rate : bool
-        Also compute the returned rate (else 0 is returned).
 
     Returns
     -------
     float
-        The rate [1/s] of the stiff slip mode (:func:`rhs`, ``mu = b . a``), or 0
-        without ``want_rate``.
+        0 (:func:`rhs`'s first value; the slip mode's rate is
+        :func:`rhs_linearised`'s).
     """
-    if want_rate:
-        return rhs_linearised(y, p, M_b, out, w, np.empty(N_AB))[0]
     return rhs(y, p, M_b, out, w)[0]
 
 
@@ -224,6 +220,28 @@ def spin_acceleration(T_o, om_t, M_b, w):
     else:  # stuck: static brake friction up to M_b
         T_b = min(max(T_o, -M_b), M_b)
     return (T_o - T_b) * w[W_INV_JT]
+
+
+@njit(cache=True, inline="always")
+def apply_brake(k1, ab, T_o, om_t, M_b, w, etd):
+    """Complete the derivative ``k1`` evaluated without the brake (``M_b = 0``) with the
+    brake torque ``M_b``: ``k1[11]`` (:func:`spin_acceleration`) and, with ``etd``, the slip
+    mode's ``a[11]`` (0 for a tyre held by the brake, as :func:`rhs_linearised` gives)."""
+    k1[11] = spin_acceleration(T_o, om_t, M_b, w)
+    if etd and om_t == 0.0 and abs(T_o) <= M_b:
+        ab[AB_A11] = 0.0  # a tyre held by the brake: friction does not turn it
+
+
+@njit(cache=True, inline="always")
+def evaluate_unbraked(y, p, k1, w, ab, etd):
+    """dy/dt at ``y`` without the brake's part into ``k1`` (with ``etd`` also the slip
+    mode's linearisation into ``ab``); returns the tyre quantities ``(delta, F_z, R_g, v_w,
+    sigma, f, T_o)`` of :func:`rhs`. Complete ``k1`` with :func:`apply_brake`."""
+    if etd:
+        _, delta, F_z, R_g, v_w, sigma, f, T_o = rhs_linearised(y, p, 0.0, k1, w, ab)
+    else:
+        _, delta, F_z, R_g, v_w, sigma, f, T_o = rhs(y, p, 0.0, k1, w)
+    return delta, F_z, R_g, v_w, sigma, f, T_o
 
 
 @njit(cache=True, inline="always")

@@ -61,14 +61,22 @@ def fig4(series: dict, path, title="Fig. 4: baseline (this model)"):
     path : path-like
         PNG to write.
     """
+    fig, _ = _series_panels(list(series.items()), r"target $\sigma_{ref}$", legend=(0, 1))
+    fig.suptitle(title)
+    _save(fig, path)
+
+
+def _series_panels(series: list, ref_label: str, legend: tuple):
+    """Fig. 4's four panels (x_f, slip with the first run's target, lambda, M_b) for the
+    ``(label, series)`` pairs given; the legend on panel ``legend``."""
     fig, ax = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
-    for label, df in series.items():
+    for label, df in series:
         ax[0, 0].plot(df["t"], df["x_f"], label=label)
         ax[0, 1].plot(df["t"], df["sigma"], lw=0.8, label=label)
         ax[1, 0].plot(df["t"], df["lambda"], lw=0.8, label=label)
         ax[1, 1].plot(df["t"], df["M_b"], lw=0.8, label=label)
-    first = next(iter(series.values()))
-    ax[0, 1].plot(first["t"], first["sigma_ref"], "k--", lw=0.8, label=r"target $\sigma_{ref}$")
+    first = series[0][1]
+    ax[0, 1].plot(first["t"], first["sigma_ref"], "k--", lw=0.8, label=ref_label)
     for a, lab in zip(ax.flat, ["(a) taxiing distance $x_f$ [m]", r"(b) slip $\sigma$ [-]",
                                 r"(c) gear-walk angle $\lambda$ [rad]",
                                 "(d) brake torque $M_b$ [N m]"]):
@@ -77,9 +85,8 @@ def fig4(series: dict, path, title="Fig. 4: baseline (this model)"):
     ax[0, 1].set_ylim(-0.1, 1.05)
     for a in ax[1]:
         a.set_xlabel("t [s]")
-    ax[0, 1].legend(fontsize=8)
-    fig.suptitle(title)
-    _save(fig, path)
+    ax[legend].legend(fontsize=8)
+    return fig, ax
 
 
 def plot_runs(results, labels=None, path=None, title=None):
@@ -106,23 +113,8 @@ def plot_runs(results, labels=None, path=None, title=None):
             diff = {k: v for k, v in p.items() if params and params[0].get(k) != v}
             labels.append(", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
                                     for k, v in list(diff.items())[:3]) or f"run {i + 1}")
-    fig, ax = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
-    for label, df in zip(labels, frames):
-        ax[0, 0].plot(df["t"], df["x_f"], label=label)
-        ax[0, 1].plot(df["t"], df["sigma"], lw=0.8, label=label)
-        ax[1, 0].plot(df["t"], df["lambda"], lw=0.8, label=label)
-        ax[1, 1].plot(df["t"], df["M_b"], lw=0.8, label=label)
-    ax[0, 1].plot(frames[0]["t"], frames[0]["sigma_ref"], "k--", lw=0.8,
-                  label=r"target $\sigma_{ref}$ (first run)")
-    for a, lab in zip(ax.flat, ["(a) taxiing distance $x_f$ [m]", r"(b) slip $\sigma$ [-]",
-                                r"(c) gear-walk angle $\lambda$ [rad]",
-                                "(d) brake torque $M_b$ [N m]"]):
-        a.set_title(lab, fontsize=10)
-        a.grid(alpha=0.3)
-    ax[0, 1].set_ylim(-0.1, 1.05)
-    for a in ax[1]:
-        a.set_xlabel("t [s]")
-    ax[0, 0].legend(fontsize=8)
+    fig, _ = _series_panels(list(zip(labels, frames)), r"target $\sigma_{ref}$ (first run)",
+                            legend=(0, 0))
     fig.suptitle(title or "gearwalk: " + " vs ".join(labels[:3]))
     fig.tight_layout()
     if path is not None:

@@ -127,14 +127,14 @@ def blocks(text: str) -> dict:
 def update(readme, summary) -> bool:
     """Write the blocks of ``summary`` (a dict or a JSON file) into ``readme``; returns
     whether anything changed."""
-    if not isinstance(summary, dict):
-        from .io import read_json
+    from .io import read_json, write_text
 
+    if not isinstance(summary, dict):
         summary = read_json(summary)
     readme = Path(readme)
     text = readme.read_text()
     new = render(summary)
     out = MARK.sub(lambda m: m.group(1) + new.get(m.group(2), m.group(3)) + m.group(4), text)
     if out != text:
-        readme.write_text(out)
+        write_text(out, readme)
     return out != text

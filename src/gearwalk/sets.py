@@ -43,6 +43,10 @@ class ParameterSet:
     own: dict
     sources: dict
 
+    def write(self, path) -> Path:
+        """Write the set as a parameter set file (:func:`write`)."""
+        return write(path, self.name, self.description, self.own, self.sources, self.base)
+
     def values(self) -> dict:
         """Every value the set gives, its base's included (overrides over the package's
         base values)."""
@@ -109,6 +113,8 @@ def write(path, name: str, description: str, own: dict, sources: dict,
         raise ParameterError(f"parameter set {name!r}: no source for {missing}")
     data = {"name": name, "description": description, "base": base,
             "values": {k: {"value": v, "source": sources[k]} for k, v in own.items()}}
+    from .io import write_text
+
     path = Path(path)
-    path.write_text(yaml.safe_dump(data, sort_keys=False, width=100))
+    write_text(yaml.safe_dump(data, sort_keys=False, width=100), path)
     return path

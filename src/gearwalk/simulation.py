@@ -32,8 +32,7 @@ from numba.extending import intrinsic
 from .control import (N_CS, actuator, actuator_setup, brake, brake_setup,
                       measured_slip, pid, pid_setup, slip_target, target_setup)
 from .integrator import advance, integrator_setup, substeps
-from .model import (AB_A11, I_RW, N_AB, N_STATE, prepare, rhs, rhs_linearised,
-                    spin_acceleration)
+from .model import I_RW, N_AB, N_STATE, apply_brake, evaluate_unbraked, prepare
 from .parameters import INDEX, brake_index, pack, resolve
 from .sets import DEFAULT as DEFAULT_SET
 from .performance import CRITERIA, N_CRIT, criteria_from_series, criteria_kernel, settings_vector
@@ -66,7 +65,7 @@ L_T, L_XF, L_LAM, L_SIG, L_MB = range(N_LEAN)
 
 I_V0, I_SINK, I_TB, I_VSTOP, I_TMAX, I_DTC = (INDEX[k] for k in (
     "v_0", "sink_speed", "t_brake", "v_stop", "t_max", "dt_ctrl"))
-I_CSTART, I_SENSOR, I_DELAY = (INDEX[k] for k in ("controller_start", "slip_sensor", "delay"))
+I_CSTART, I_SENSOR = INDEX["controller_start"], INDEX["slip_sensor"]
 
 
 @intrinsic
@@ -151,8 +150,10 @@ def run_packed(p, rec):
     block = np.zeros(6 * N_STATE + N_AB + N_CS)
     tab_owned = prepare(p)
     dtc = p[I_DTC]
-    n_delay = int(round(p[I_DELAY] / dtc))
-    buf_owned = np.zeros(max(n_delay, 1))
+    c_target, c_pid = target_setup(p), pid_setup(p)
+    c_act, c_brake = actuator_setup(p), brake_setup(p)
+    c_int = integrator_setup(p)
+    buf_owned = np.zeros(max(int(c_act[0]), 1))  # the transport delay's inputs
     y = _unowned(block[:N_STATE])
     k1 = _unowned(block[N_STATE:2 * N_STATE])
     k2 = _unowned(block[2 * N_STATE:3 * N_STATE])
@@ -167,12 +168,9 @@ def run_packed(p, rec):
     rec = _unowned(rec)
     y[6] = p[I_V0]
     y[7] = p[I_SINK]
-    c_target, c_pid = target_setup(p), pid_setup(p)
-    c_act, c_brake = actuator_setup(p), brake_setup(p)
-    c_int = integrator_setup(p)
     etd = c_int[0] > 0.5
     hub = p[I_SENSOR] > 0.5
-    k_brake = brake_index(p[I_TB], dtc)
+    k_brake = int(c_target[5])
     k_start = 0 if p[I_CSTART] > 0.5 else k_brake
     n_max = rec.shape[0]
     n_total = int(math.ceil(p[I_TMAX] / dtc)) + 1  # rows up to t_max (as n_rows())
@@ -185,10 +183,7 @@ def run_packed(p, rec):
     rows = 0
     # dy/dt at the state, without the brake's part (set once the controller has run): the
     # tyre quantities for the controller and the record, and the first stage of the period
-    if etd:
-        _, delta, F_z, R_g, v_w, sigma, f, T_o = rhs_linearised(y, p, 0.0, k1, tab, ab)
-    else:
-        _, delta, F_z, R_g, v_w, sigma, f, T_o = rhs(y, p, 0.0, k1, tab)
+    delta, F_z, R_g, v_w, sigma, f, T_o = evaluate_unbraked(y, p, k1, tab, ab, etd)
     for k in range(n_max):
         t = k * dtc
         if k >= k_start:
@@ -208,9 +203,7 @@ def run_packed(p, rec):
             status = ST_FULL
             break
         # 6. the equations of motion over [t, t + dtc] with M_b held
-        k1[11] = spin_acceleration(T_o, y[11], M_b, tab)  # the first stage, now M_b is set
-        if etd and y[11] == 0.0 and abs(T_o) <= M_b:
-            ab[AB_A11] = 0.0  # a tyre held by the brake: friction does not turn it
+        apply_brake(k1, ab, T_o, y[11], M_b, tab, etd)  # the first stage, now M_b is set
         n_sub = substeps(c_int, p, tab, F_z, R_g, v_w, sigma, y[11], M_b)
         advance(y, p, M_b, n_sub, dtc, etd, k1, k2, k3, k4, tmp, tab, ab)
         steps += n_sub
@@ -221,10 +214,7 @@ def run_packed(p, rec):
         if not ok:
             status = ST_DIV
             break
-        if etd:
-            _, delta, F_z, R_g, v_w, sigma, f, T_o = rhs_linearised(y, p, 0.0, k1, tab, ab)
-        else:
-            _, delta, F_z, R_g, v_w, sigma, f, T_o = rhs(y, p, 0.0, k1, tab)
+        delta, F_z, R_g, v_w, sigma, f, T_o = evaluate_unbraked(y, p, k1, tab, ab, etd)
         if abs(y[2]) > 1.0 or delta > p[I_RW]:
             status = ST_DIV
             _record(rec, k + 1, t + dtc, y, (delta, F_z, R_g, v_w, sigma, f), sig_ref, P_cmd,
@@ -411,10 +401,10 @@ def simulate_batch(overrides_list, base: dict | None = None, settings: dict | No
         ``run_time`` (wall time of the run and its criteria on its worker thread [s]). A
         diverged or unfinished run keeps its row.
     """
+    overrides_list = list(overrides_list)  # (a generator is read once)
     rows = [resolve({**(base or {}), **o}, model) for o in overrides_list]
     if not rows:
         return pd.DataFrame(columns=[*CRITERIA, "status", "steps", "run_time"])
-    overrides_list = list(overrides_list)
     P = np.stack([pack(r) for r in rows])
     _compile_notice()
     n_max = max(n_rows(r) for r in rows)

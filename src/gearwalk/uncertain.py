@@ -142,6 +142,16 @@ class UncertainProblem(Variables):
         return [f"g_{c['criterion']}@{m['member']}" for m in self.members
                 for c in self.constraints]
 
+    def member_constraints(self, d: pd.DataFrame) -> list:
+        """The normalised constraints (:attr:`constraint_names`' order) of one design's runs
+        (its rows of :func:`designs_on_members`); all ``inf`` if any run is not ``ok``."""
+        if not (d["status"] == "ok").all():
+            return [np.inf] * len(self.constraint_names)
+        n = d[d["condition"] == condition_name(*self.nominal)].set_index("member")
+        return [float(n.loc[m["member"], c["criterion"]])
+                / constraint_limit(c, self.member_refs[m["member"]]) - 1.0
+                for m in self.members for c in self.constraints]
+
     def evaluate(self, U, stage: str) -> pd.DataFrame:
         """Simulate unit-cube points on every member and condition and record them."""
         X = self.to_physical(np.atleast_2d(U))
@@ -153,24 +163,17 @@ class UncertainProblem(Variables):
         for i in range(len(designs)):
             d = long[long["design"] == i]
             lam = d["lambda_max"].to_numpy(dtype=float)
-            ok = bool((d["status"] == "ok").all())
-            n = d[d["condition"] == nom].set_index("member")
+            n = d[d["condition"] == nom]
             row = {"worst_lambda_max": float(np.max(lam)), "mean_lambda_max": float(np.mean(lam)),
                    "std_lambda_max": float(np.std(lam)),
-                   "worst_x_f_nominal": float(n["x_f"].max()), "n_ok": int((d["status"] == "ok")
-                                                                          .sum())}
+                   "worst_x_f_nominal": float(n["x_f"].max()),
+                   "n_ok": int((d["status"] == "ok").sum())}
             row["lambda_objective"] = (row["worst_lambda_max"] if self.aggregate == "worst" else
                                        row["mean_lambda_max"] + self.k * row["std_lambda_max"])
             for _, r in d.iterrows():
                 row[f"lambda_max@{r['member']}@{r['condition']}"] = float(r["lambda_max"])
                 row[f"x_f@{r['member']}@{r['condition']}"] = float(r["x_f"])
-            g = []
-            for m in self.members:
-                ref = self.member_refs[m["member"]]
-                for c in self.constraints:
-                    g.append(float(n.loc[m["member"], c["criterion"]])
-                             / constraint_limit(c, ref) - 1.0)
-            G.append(g if ok else [np.inf] * len(g))
+            G.append(self.member_constraints(d))
             rows.append(row)
         wide = pd.DataFrame(rows)
         objective = wide["lambda_objective"].to_numpy() / self.references["lambda_max0"]

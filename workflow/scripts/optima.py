@@ -46,16 +46,18 @@ for case, path, ppath in zip(sm.params.cases, sm.input.optima, sm.input.paper):
                          r["criteria"], r["feasible"]))
     t = pd.concat([t, pd.DataFrame(extra)], ignore_index=True)
     t.insert(0, "case", case)
-    # every design of this model on the wet and icy runways (what its braking costs there)
+    # every design of this model (not the paper's rows) on the wet and icy runways, one
+    # batch: what its braking costs there
+    ours = ~t["source"].str.startswith(reference.name)
     names = [k for k in t.columns if k in opt.variables]
-    designs = [{k: float(r[k]) for k in names if pd.notna(r[k])} for _, r in t.iterrows()]
-    for rw in ("wet", "icy"):
-        res = simulate_batch([{**model, **d, "runway": rw} for d in designs], model=None,
-                             with_inputs=False)
-        t[f"x_f_{rw}"] = res["x_f"].to_numpy()
-        t[f"lambda_max_{rw}"] = res["lambda_max"].to_numpy()
-    first = t["source"].str.startswith(reference.name)
-    t.loc[first, [c for c in t.columns if c.endswith(("_wet", "_icy"))]] = None
+    designs = [{k: float(r[k]) for k in names if pd.notna(r[k])} for _, r in t[ours].iterrows()]
+    runways = ("wet", "icy")
+    res = simulate_batch([{**model, **d, "runway": rw} for rw in runways for d in designs],
+                         model=None, with_inputs=False)
+    n = len(designs)
+    for j, rw in enumerate(runways):
+        for c in ("x_f", "lambda_max"):
+            t.loc[ours, f"{c}_{rw}"] = res[c].to_numpy()[j * n:(j + 1) * n]
     tables.append(t)
 series = pd.concat([f.assign(design=k) for k, f in frames.items()], ignore_index=True)
 write_parquet(series, sm.output.series, metadata={"stage": "optima"})

@@ -8,6 +8,7 @@ import numpy as np
 import pandas as pd
 
 from ..paper import PAPER, Reference
+from ..sets import ParameterSet
 from .forms import fixed_form
 from .scoring import evaluate_values
 
@@ -157,17 +158,7 @@ def group_rows(results: list, study: dict | None = None) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=["form", "group", "check", "ours", "limit", "met"])
 
 
-class _SetFile:
-    def __init__(self, name, description, own, sources):
-        self.name, self.description, self.own, self.sources = name, description, own, sources
-
-    def write(self, path):
-        from ..sets import write
-
-        return write(path, self.name, self.description, self.own, self.sources)
-
-
-def parameter_set_of(result: dict, reference_name: str = "the paper") -> _SetFile:
+def parameter_set_of(result: dict, reference_name: str = "the paper") -> ParameterSet:
     """The form of ``result`` (:meth:`FormResult.to_dict` with its groups) as the parameter
     set ``identified``, a source per value (what :func:`gearwalk.sets.write` writes)."""
     g = (result.get("groups") or {}).get("met", [])
@@ -184,4 +175,4 @@ def parameter_set_of(result: dict, reference_name: str = "the paper") -> _SetFil
                       f"{s['J_all']:.3f}, groups met {' '.join(g) or 'none'}{bound}")
     desc = (f"the study's model: identification form {result['form']} "
             f"({result['description']}); groups met: {' '.join(g) or 'none'}")
-    return _SetFile("identified", desc, own, sources)
+    return ParameterSet("identified", desc, "table2_calibration", own, sources)

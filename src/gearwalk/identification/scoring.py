@@ -24,7 +24,7 @@ import pandas as pd
 from scipy.stats import spearmanr
 
 from ..simulation import simulate_batch
-from .forms import Form
+from .forms import Form, fixed_form
 from .targets import (DEFAULT_TOLERANCES, FAILED_J, TABLE2_QUANTITIES, published_designs,
                       residual_table, secondary_table)
 from ..paper import PAPER, Reference
@@ -349,7 +349,7 @@ def evaluate_groups(model: dict, tolerances=None, table3: dict | None = None,
     """
     from ..simulation import simulate
 
-    scores, tables, secs = evaluate_values(Form("model", dict(model), _no_bounds()), [{}],
+    scores, tables, secs = evaluate_values(fixed_form("model", model), [{}],
                                            tolerances, threads=threads, reference=reference)
     groups = {"A": scores[0], "B": statements_summary(secs[0], limits),
               "C": table3_evidence(model, criteria_settings=criteria_settings,
@@ -361,8 +361,3 @@ def evaluate_groups(model: dict, tolerances=None, table3: dict | None = None,
     groups["secondary"] = secs[0]
     return groups
 
-
-def _no_bounds():
-    from ..bounds import Bounds
-
-    return Bounds((), (), ())
