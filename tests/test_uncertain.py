@@ -91,3 +91,15 @@ def test_summary_says_when_no_optimised_design_is_feasible_everywhere():
     assert "should take" not in text
     assert "keep the baseline gains" in text
     assert "take the nominal optimum, which cuts the worst case by 13.5 %" in text
+
+
+def test_summary_does_not_offer_a_baseline_that_breaks_the_constraints():
+    from gearwalk.report import uncertain_summary
+    price = _price([0, 2, 2], [0.0, 0.17, 0.003])
+    price.loc[0, ["max_violation", "max_violation_at"]] = [5.19, "A_Mb_hf@2: m"]
+    text = " ".join(uncertain_summary(price, {"members": ["a", "b", "c"], "conditions": [1, 2],
+                                              "evaluations": 194}))
+    assert "keep the baseline gains" not in text
+    assert "Nor does the baseline: it meets them on 0 of 3 calibrations" in text
+    assert "take the uncertainty-robust optimum if Eqs. 15-18 must hold" in text
+    assert "take the nominal optimum, which cuts the worst case by 13.5 % against" in text

@@ -564,22 +564,43 @@ def uncertain_summary(price: pd.DataFrame, info: dict) -> list[str]:
                    f"{100 * r['max_violation']:.1f} %)")
     out.append("No optimised design keeps Eqs. 15-18 on every calibration: the "
                f"uncertainty-robust search found none{found}{closest}.")
+    low = p.loc[lowest]
+    trade = ("A practitioner who cannot know which calibration is the truth has a trade, not a "
+             "pick: ")
+    base_ok = "baseline" in p.index and meets["baseline"] == n_m
+    if "baseline" in p.index and not base_ok:
+        out.append(f"Nor does the baseline: it meets them on {int(meets['baseline'])} of {n_m} "
+                   f"calibrations{violation('baseline')}.")
+    most = max(cand, key=lambda d: (meets[d], -p.loc[d, "max_violation"]
+                                    if "max_violation" in p.columns else 0.0))
+    if base_ok:
+        trade += ("keep the baseline gains if the braking distance must not grow on any "
+                  f"calibration (worst case {p.loc['baseline', 'worst_lambda_max']:.4f} rad), or ")
+    elif most != lowest:
+        trade += (f"take the {most} if Eqs. 15-18 must hold on as many calibrations as can be "
+                  f"({int(meets[most])} of {n_m}; worst case "
+                  f"{p.loc[most, 'worst_lambda_max']:.4f} rad), or ")
+    trade += f"take the {lowest}, which "
     if "baseline" in p.index:
         base = p.loc["baseline"]
-        low = p.loc[lowest]
-        out.append(
-            "A practitioner who cannot know which calibration is the truth has a trade, not a "
-            "pick: keep the baseline gains if the braking distance must not grow on any "
-            f"calibration (worst case {base['worst_lambda_max']:.4f} rad), or take the {lowest}, "
-            f"which cuts the worst case by {-rel(low['worst_lambda_max'], base['worst_lambda_max']):.1f} % "
-            f"({low['worst_lambda_max']:.4f} rad) at the price of breaking Eqs. 15-18 on "
-            f"{n_m - int(meets[lowest])} of the {n_m} calibrations{violation(lowest)}; on the study's own model at the "
-            f"nominal condition it gives lambda_max {low['lambda_max_study_nominal']:.4f} rad and "
-            f"x_f {low['x_f_study_nominal']:.1f} m (baseline {base['lambda_max_study_nominal']:.4f} "
-            f"rad, {base['x_f_study_nominal']:.1f} m).")
+        trade += (f"cuts the worst case by "
+                  f"{-rel(low['worst_lambda_max'], base['worst_lambda_max']):.1f} % against "
+                  "the baseline ")
+    else:
+        trade += "has the lowest worst case "
+    trade += (f"({low['worst_lambda_max']:.4f} rad) at the price of breaking Eqs. 15-18 on "
+              f"{n_m - int(meets[lowest])} of the {n_m} calibrations{violation(lowest)}; on the "
+              f"study's own model at the nominal condition it gives lambda_max "
+              f"{low['lambda_max_study_nominal']:.4f} rad and x_f "
+              f"{low['x_f_study_nominal']:.1f} m")
+    if "baseline" in p.index:
+        trade += (f" (baseline {base['lambda_max_study_nominal']:.4f} rad, "
+                  f"{base['x_f_study_nominal']:.1f} m)")
+    out.append(trade + ".")
     if lowest != nom:
         low = p.loc[lowest]
-        out.append(f"Against the {nom} it is {rel(low['worst_lambda_max'], n['worst_lambda_max']):+.1f} % "
+        out.append(f"Against the {nom} it is "
+                   f"{rel(low['worst_lambda_max'], n['worst_lambda_max']):+.1f} % "
                    "in the worst-case lambda_max and "
                    f"{rel(low['worst_x_f_nominal'], n['worst_x_f_nominal']):+.1f} % in the worst "
                    "braking distance over the calibrations at the nominal condition "

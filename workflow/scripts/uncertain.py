@@ -2,6 +2,8 @@
 admissible calibration and operating condition, single- and two-objective, against the
 nominal and the runway-robust picks."""
 
+import pandas as pd
+
 from gearwalk.io import read_json, read_parquet, setup_logging, write_csv, write_json, write_parquet
 from gearwalk.optimisation import PAPER_CONSTRAINTS, read_optimum
 from gearwalk.pareto import NSGA2_CONSTRAINTS, run_nsga2
@@ -32,6 +34,13 @@ def problem(constraints=PAPER_CONSTRAINTS):
                             settings=sm.params.criteria, threads=sm.threads, t_max=u["t_max"])
 
 
+def on_members(designs, first):
+    """The designs on every member and condition, numbered from ``first``."""
+    d = designs_on_members(designs, members, conditions, sm.params.criteria, sm.threads,
+                           u["t_max"])
+    return d.assign(design=d["design"] + first)
+
+
 names = list(sm.params.variables)
 nominal_opt = read_optimum(sm.input.nominal_optimum).variables
 start = {k: nominal_opt.get(k, (lo + hi) / 2) for k, (lo, hi) in sm.params.variables.items()}
@@ -50,37 +59,31 @@ front = run_nsga2(problem(NSGA2_CONSTRAINTS), single["variables"], pop_size=nsga
                   generations=nsga["generations"], seed=nsga["seed"],
                   init_spread=nsga["init_spread"], checkpoint=sm.params.checkpoint,
                   seeds=[v for k, v in picks.items() if k != "uncertainty-robust optimum"])
+order = {i: name for i, name in enumerate(["baseline", *picks])}
+long = pd.concat([base, on_members(list(picks.values()), 1)], ignore_index=True)  # 0: baseline
 # the front's pick: the lowest worst-case lambda_max among the members that brake no longer
 # (worst x_f over the calibrations, nominal condition) than the nominal optimum
-nom_long = designs_on_members([picks["nominal optimum"]], members, conditions,
-                              sm.params.criteria, sm.threads, u["t_max"])
-nom_x_f = float(nom_long[nom_long["condition"] == condition_name(*nominal)]["x_f"].max())
-shorter = front.front[front.front["worst_x_f_nominal"] <= nom_x_f]
+nom = long[(long["design"] == list(order.values()).index("nominal optimum"))
+           & (long["condition"] == condition_name(*nominal))]
+shorter = front.front[front.front["worst_x_f_nominal"] <= float(nom["x_f"].max())]
 if len(shorter):
     r = shorter.loc[shorter["worst_lambda_max"].idxmin()]
     picks["uncertainty-robust front pick"] = {k: float(r[k]) for k in names}
-order = {i: name for i, name in enumerate(["baseline", *picks])}
-long = designs_on_members([{}, *picks.values()], members, conditions, sm.params.criteria,
-                          sm.threads, u["t_max"])
-long["design"] = long["design"].map(order)
-price = price_table(long.assign(design=long["design"].map({v: k for k, v in order.items()})),
-                    order, "0: study model", condition_name(*nominal))
+    order[len(order)] = "uncertainty-robust front pick"
+    long = pd.concat([long, on_members([picks["uncertainty-robust front pick"]], len(order) - 1)],
+                     ignore_index=True)
+price = price_table(long, order, "0: study model", condition_name(*nominal))
 # on how many calibrations each design meets Eqs. 15-18 (against each one's own baseline),
-# and its largest violation
+# and its largest violation, from the runs above
 p15 = problem()
 feas, worst_g, worst_at = [], [], []
-for name in order.values():
-    if name == "baseline":
-        feas.append(len(members))
-        worst_g.append(0.0)
-        worst_at.append("")
-        continue
-    rec = p15.evaluate(p15.to_unit(picks[name])[None, :], f"check {name}")
-    g = rec[p15.constraint_names].iloc[0].astype(float)
+for i, name in order.items():
+    g = pd.Series(p15.member_constraints(long[long["design"] == i]), index=p15.constraint_names)
     feas.append(sum(all(g[f"g_{c['criterion']}@{m['member']}"] <= 0.0 for c in PAPER_CONSTRAINTS)
                     for m in members))
     worst_g.append(float(g.max()))
     worst_at.append(str(g.idxmax())[2:] if g.max() > 0.0 else "")
+long["design"] = long["design"].map(order)
 price["members_meeting_eqs_15_18"] = feas
 price["max_violation"] = worst_g
 price["max_violation_at"] = worst_at
