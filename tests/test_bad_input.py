@@ -40,11 +40,10 @@ def config_with(path: str, value):
 
 
 def schema_errors(cfg):
-    """The JSON schema's verdict (what Snakemake's validate() says at start)."""
-    import jsonschema
+    """The JSON schema's verdict, as the workflow prints it at start (each names its key)."""
+    from gearwalk.config import schema_errors as errors
 
-    schema = yaml.safe_load((ROOT / "workflow" / "schemas" / "config.schema.yaml").read_text())
-    return [e.message for e in jsonschema.Draft202012Validator(schema).iter_errors(cfg)]
+    return errors(cfg, ROOT / "workflow" / "schemas" / "config.schema.yaml")
 
 
 # --- 1. config gaps, checked at start ------------------------------------------------------
@@ -63,6 +62,23 @@ CONFIG_CASES = [
     ("optimisation.cases.feedback.start", {"K_q": 1.0}, "optimisation.cases.feedback.start.K_q"),
     ("optimisation.cases.feedforward.start", {}, "optimisation.cases.feedforward.start.b"),
     ("robustness.figure_design", "nowhere", "robustness.figure_design"),
+    # the NSGA-II's own constraints: a criterion that is none crashed the stage after
+    # Snakemake had deleted the previous front
+    ("nsga2.constraints", [{"criterion": "A_nope", "max": 0.5, "of": "A_lambda_max"}],
+     "nsga2.constraints[0].criterion: value 'A_nope' is not a criterion"),
+    ("robustness.runways", ["dry", "wet", "dry"], "robustness.runways"),
+    ("robustness.sink_speeds", [0.5, 2.0, 0.5], "robustness.sink_speeds"),
+    ("uncertain.sink_speeds", [0.5, 0.5], "uncertain.sink_speeds"),
+    ("results_dir", __file__, "results_dir: value"),
+    ("results_dir", str(Path(__file__) / "results"), "lies under the file"),
+    ("identification.forms", {k: None for k in CONFIG["identification"]["forms"]},
+     "identification.forms: every form was removed"),
+    # 13 ranges (beyond the exhaustive corner check's 12): the crossing of P_0 and P_x is
+    # still found, by the pairwise corners
+    ("doe.ranges", {"P_0": [0.0, 8.29], "P_x": [8.0, 8.31],
+                    **{k: [0.99 * v, 1.01 * v] for k, v in resolve().items()
+                       if k in ("l0", "l1", "l2", "M", "m1", "m2", "m_w", "J1", "J2", "k_s",
+                                "c_s")}}, "doe.ranges: corner"),
 ]
 
 
@@ -80,7 +96,29 @@ def test_config_gap_is_caught_at_start(path, value, needle):
 @pytest.mark.parametrize("path", ["nsga2.variables", "doe.ranges"])
 def test_empty_mappings_are_rejected_by_the_schema(path):
     msgs = schema_errors(config_with(path, {}))
-    assert msgs, path
+    assert msgs == [f"{path}: {{}} should be non-empty"]
+
+
+def test_suspicious_values_are_warned_about_not_refused():
+    from gearwalk.config import plausibility_warnings
+
+    assert plausibility_warnings(CONFIG) == []
+    cfg = config_with("model.sink_speed", 30.0)
+    cfg["model"]["v_stop"] = 60.0
+    cfg["robustness"]["sink_speeds"] = [0.5, 12.0]
+    check_config(cfg)  # runs: these are numbers the physics accepts
+    w = plausibility_warnings(cfg)
+    assert [m.split(":")[0] for m in w] == ["model.sink_speed", "robustness.sink_speeds",
+                                           "model.v_stop"]
+    assert "value 30 is outside 0-3.7" in w[0] and "value 12 is outside" in w[1]
+
+
+def test_a_baseline_that_does_not_stop_is_refused_by_the_validation():
+    # its unfinished x_f would become every stage's x_f0
+    from gearwalk.validation import run_baseline
+
+    with pytest.raises(ValueError, match=r"status 't_max' at t = 5.00 s.*model.t_max = 5 s"):
+        run_baseline({"t_max": 5.0})
 
 
 def test_unknown_top_level_key_is_rejected():
@@ -216,3 +254,128 @@ def test_inspect_gives_a_one_line_error(tmp_path, kind):
     elif kind == "missing":
         target = tmp_path / "nope.parquet"
     one_line_error(cli("inspect", str(target)))
+
+
+@pytest.mark.parametrize("text,needle", [
+    ("table2: {x_f: {model: .nan}}", "table2.x_f.model: value nan"),
+    ("table2: {x_f: {model: -430.0}}", "table2.x_f.model: value -430.0; allowed: a finite positive"),
+    ("table2: {x_f: {model: '430'}}", "table2.x_f.model: value '430'"),
+    ("table2: {x_f: {unit: m}}", "table2.x_f needs a 'model' value"),
+    ("table2: {x_ff: {model: 430.0}}", "table2.x_ff: unknown quantity"),
+    ("references: {x_f0: 0.0}", "references.x_f0: value 0.0"),
+    ("references: {A_lambda0: 1.0}", "references.A_lambda0: unknown"),
+    ("optima: {c: {x_f: 400.0}}", "optima.c needs lambda_max"),
+    ("table7: [[1, 2, 3, 4, 0.0, 400]]", "table7[0][4]: value 0.0"),
+    ("table3: [1, 2]", "table3 must be a mapping"),
+])
+def test_reference_data_values_are_checked(tmp_path, text, needle):
+    from gearwalk.paper import load_reference
+
+    f = tmp_path / "ref.yaml"
+    f.write_text("name: mine\n" + text + "\n")
+    with pytest.raises(ValueError) as exc:
+        load_reference(f)
+    assert needle in str(exc.value) and str(f) in str(exc.value), str(exc.value)
+    cfg = config_with("reference_data", str(f))  # the workflow refuses it at start
+    with pytest.raises(ConfigError, match="reference_data"):
+        check_config(cfg)
+
+
+def test_regression_terms_counts_the_surfaces_coefficients():
+    from gearwalk.config import regression_terms
+
+    # linear: intercept + d; quadratic: + d squares + d (d - 1) / 2 interactions
+    assert [regression_terms(d, "linear") for d in (1, 9)] == [2, 10]
+    assert [regression_terms(d, "quadratic") for d in (1, 2, 9)] == [3, 6, 55]
+
+
+CRIT = ("x_f, sigma_max, lambda_max, M_b_max, A_lambda, A_lambda_hf, A_Mb_hf, A_lambda_max, "
+        "A_Mb_max, t_lambda_max, t_stop")
+CASES3 = "structure_feedback, feedback, feedforward"
+EXACT_CASES = [
+    ("doe.chunks", 1000, "doe.chunks: value 1000 exceeds doe.n_samples=500"),
+    ("gsa.n_base", 12, "gsa.n_base: value 12 must be a power of two (the balance of the Sobol' "
+                       "sequence)"),
+    ("gsa.chunks", 100000, "gsa.chunks: value 100000 exceeds the design's 5632 runs"),
+    ("robust.t_max", 0.5, "robust.t_max: value 0.5 (parameter 't_max': value 0.5 must exceed "
+                          "t_brake=1.0)"),
+    ("uncertain.case", "nowhere", f"uncertain.case: 'nowhere' is not an optimisation case; "
+                                  f"allowed: {CASES3}"),
+    ("uncertain.t_max", 0.5, "uncertain.t_max: parameter 't_max': value 0.5 must exceed "
+                             "t_brake=1.0"),
+    ("optimisation.cases", {"structure_feedback": None, "feedback": None, "feedforward": None},
+     "optimisation.cases: every case was removed; allowed: at least one"),
+    ("optimisation.cases.feedback.objective", "A_nope",
+     f"optimisation.cases.feedback.objective: value 'A_nope' is not a criterion; allowed: {CRIT}"),
+    ("optimisation.cases.feedback.constraints", [{"criterion": "x_f", "max": 1.0, "of": "x_nope"}],
+     f"optimisation.cases.feedback.constraints[0].of: value 'x_nope' is not a criterion; "
+     f"allowed: {CRIT}"),
+    ("optimisation.cases.feedback.constraints",
+     [{"criterion": "x_f", "max": 1.0}, {"criterion": "x_f", "max": 2.0}],
+     "optimisation.cases.feedback.constraints: a criterion appears twice (['x_f', 'x_f']); "
+     "allowed: one limit per criterion"),
+    ("optimisation.cases.feedback.variables", {"K_p": [10.0, 20.0]},
+     "optimisation.cases.feedback.start.K_p: the baseline's 105.0 is outside the range "
+     "[10.0, 20.0]; give a start value inside it"),
+    ("nsga2.center_case", "nowhere", f"nsga2.center_case: value 'nowhere' is not an optimisation "
+                                     f"case; allowed: {CASES3} or null"),
+    ("robustness.sink_speeds", [0.5, -1.0], "robustness.sink_speeds: parameter 'sink_speed': "
+                                            "value -1.0 is out of range; allowed: a number >= 0 "
+                                            "[m/s]"),
+    ("robustness.runways", ["dry", "frictionless"], None),  # allowed by the model: runs
+    ("identification.tradeoff.form", "nowhere",
+     "identification.tradeoff.form: 'nowhere' is not a form; allowed: first_study, "
+     "first_study_all, touchdown_scaled, identified, torque_lag, torque_lag_brake, both_lags, "
+     "no_hysteresis (or tradeoff: null)"),
+    ("identification.tradeoff.parameter", "K_q",
+     "identification.tradeoff.parameter: 'K_q' is not a free value of form torque_lag; allowed: "
+     "P_m, tau_torque, N_d, I_min, I_max, b_scale"),
+    ("identification.tradeoff.values", [1.0e6],
+     "identification.tradeoff.values: 1000000.0 is outside I_max's range [10.0, 300.0]"),
+    ("identification.ensemble.cases", ["nowhere"],
+     f"identification.ensemble.cases: 'nowhere' is not an optimisation case; allowed: {CASES3}"),
+    ("identification.forms.first_study.options", {"runway": "snow"},
+     "identification.forms.first_study.options: parameter 'runway': value 'snow' is not allowed; "
+     "allowed: one of 'dry', 'wet', 'icy', 'frictionless'"),
+    ("identification.forms.first_study.start", {"P_m": 12.0},
+     "identification.forms.first_study.start: needs a value for every free parameter; missing "
+     "N_d, sigma_m, tau_valve"),
+    ("doe.ranges", {"K_p": [20.0, 10.0]},
+     "doe.ranges.K_p: range [20.0, 10.0] is inverted or empty; need low < high"),
+    ("doe.ranges", {"m1": [-5.0, 2.0]},
+     "doe.ranges.m1: parameter 'm1': value -5.0 is out of range; allowed: a number > 0 [kg]"),
+]
+
+
+@pytest.mark.parametrize("path,value,message", EXACT_CASES,
+                         ids=[f"{c[0]}-{i}" for i, c in enumerate(EXACT_CASES)])
+def test_config_errors_in_full(path, value, message):
+    cfg = config_with(path, value)
+    assert schema_errors(cfg) == []
+    if message is None:
+        check_config(cfg)
+        return
+    with pytest.raises(ConfigError) as exc:
+        check_config(cfg)
+    assert str(exc.value) == message
+
+
+def test_doe_size_and_unknown_range_messages():
+    cfg = config_with("sensitivity.model", "quadratic")
+    cfg["doe"]["n_samples"] = 60  # 55 terms + 5 = 60: one more sample needed
+    with pytest.raises(ConfigError) as exc:
+        check_config(cfg)
+    assert str(exc.value) == ("doe.n_samples: value 60 is too few for the quadratic regression "
+                              "of 9 parameters; allowed: more than 60 (its terms + 5)")
+    cfg["doe"]["n_samples"] = 61
+    check_config(cfg)
+    lin = config_with("doe.n_samples", 15)  # linear: 10 terms + 5
+    with pytest.raises(ConfigError, match="too few for the linear regression of 9 parameters; "
+                                          r"allowed: more than 15 \(its terms \+ 5\)"):
+        check_config(lin)
+    check_config(config_with("doe.n_samples", 16) | {"doe": {**CONFIG["doe"], "n_samples": 16,
+                                                             "chunks": 2}})
+    with pytest.raises(ConfigError) as exc:
+        check_config(config_with("doe.ranges", {"K_q": [1.0, 2.0]}))
+    assert str(exc.value).startswith("doe.ranges.K_q: unknown parameter 'K_q'; allowed: l0, l1, ")
+    assert ", runway" not in str(exc.value)  # choices are no ranges

@@ -54,6 +54,24 @@ def test_cli_bad_input_fails_and_writes_nothing(tmp_path, arg, needle):
     assert list(tmp_path.iterdir()) == []
 
 
+def test_cli_params_not_a_file_and_unverified_parquet(tmp_path):
+    import os
+
+    import pandas as pd
+
+    r = run("simulate", "--params", str(tmp_path))
+    assert r.returncode == 2 and f"{tmp_path}: is a directory; allowed: a YAML file" in r.stderr
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    r = run("simulate", "--params", str(fifo))
+    assert r.returncode == 2 and "not a regular file (a pipe or device)" in r.stderr
+    plain = tmp_path / "plain.parquet"
+    pd.DataFrame({"a": [1.0, 2.0]}).to_parquet(plain)
+    r = run("inspect", str(plain))
+    assert r.returncode == 0 and "UNVERIFIED: no gearwalk metadata" in r.stdout
+    assert set(tmp_path.iterdir()) == {fifo, plain}  # nothing else written
+
+
 def _merged(*names):
     cfg = {}
     for n in names:
@@ -158,3 +176,27 @@ def test_parameter_set_file_round_trip_and_bad_files(tmp_path):
 def test_resolve_returns_plain_values():
     p = resolve({"K_p": 3})
     assert type(p["K_p"]) is float and p["b"] is None
+
+
+def test_cli_compare_two_runs_and_plot_titles(tmp_path):
+    from gearwalk.cli import _title
+    from gearwalk.io import read_metadata
+
+    assert _title({}, "identified") == "identified (the parameter set as it is)"
+    assert _title({"K_p": 500.0, "runway": "wet"}, "identified") == (
+        "identified with K_p = 500, runway = wet")
+    a, b = tmp_path / "a.parquet", tmp_path / "b.parquet"
+    assert run("simulate", "--out", str(a)).returncode == 0
+    assert run("simulate", "--set", "K_p=500", "--out", str(b)).returncode == 0
+    png = tmp_path / "cmp.png"
+    r = run("compare", str(a), str(b), "--plot", str(png))
+    assert r.returncode == 0, r.stderr
+    ca, cb = read_metadata(a)["criteria"], read_metadata(b)["criteria"]
+    line = next(ln for ln in r.stdout.splitlines() if ln.startswith("lambda_max "))
+    assert line.split()[1] == "rad"
+    assert line.split()[-2] == f"{100 * (cb['lambda_max'] / ca['lambda_max'] - 1):+.1f}"
+    diff = r.stdout.split("parameters that differ:")[1].split()
+    assert diff == ["K_p", "105.0", "500.0"]
+    assert png.stat().st_size > 10000
+    r = run("compare", str(a), str(tmp_path / "nope.parquet"))
+    assert r.returncode == 2 and "nope.parquet: no such file" in r.stderr

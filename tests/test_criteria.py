@@ -50,13 +50,23 @@ def test_criteria_kernel_on_synthetic_series():
     assert out[C_ALMAX] > out[C_AL] > 0  # the decay makes later frames smaller
 
 
-def test_baseline_criteria_have_every_key_and_references():
+def test_baseline_criteria_against_table2_and_section_3_3():
+    # the study model's baseline against the paper's model (Table 2; measured: x_f -4.6 %,
+    # sigma_max -0.1 %, lambda_max -3.2 %, M_b_max -0.1 %) and the constraint references of
+    # Section 3.3 (A_lambda_max -12 %, A_Mb_max -10 %), within what the report calls reproduced
+    from gearwalk.paper import REFERENCES, TABLE2
+
     c = gw.criteria(gw.simulate())
-    for k in ("x_f", "sigma_max", "lambda_max", "M_b_max", "A_lambda", "A_lambda_hf",
-              "A_Mb_hf", "A_lambda_max", "A_Mb_max"):
-        assert np.isfinite(c[k]) and c[k] > 0
-    assert c["A_lambda"] <= c["A_lambda_max"]
-    assert c["A_lambda_hf"] <= c["A_lambda_max"]
+    for k in ("x_f", "sigma_max", "lambda_max", "M_b_max"):
+        assert c[k] == pytest.approx(TABLE2[k]["model"], rel=0.05), k
+    assert c["A_lambda_max"] == pytest.approx(REFERENCES["A_lambda_max0"], rel=0.15)
+    assert c["A_Mb_max"] == pytest.approx(REFERENCES["A_Mb_max0"], rel=0.15)
+    # invariants: each amplitude at most its frame maximum; the hf parts far below it; a
+    # decelerating roll covers between half and all of v_0 t_stop
+    assert c["A_lambda"] <= c["A_lambda_max"] and 0 < c["A_lambda_hf"] < 0.2 * c["A_lambda_max"]
+    assert 0 < c["A_Mb_hf"] < c["A_Mb_max"] < c["M_b_max"]
+    assert 0.5 * 77.0 * c["t_stop"] < c["x_f"] < 77.0 * c["t_stop"]
+    assert c["status"] == "ok"
 
 
 def test_bad_criteria_settings():

@@ -63,3 +63,18 @@ def test_atomic_write_leaves_nothing_on_failure(tmp_path):
             raise RuntimeError("boom")
     assert read_json(p) == {"a": 1}
     assert sorted(f.name for f in tmp_path.iterdir()) == ["x.json"]
+
+
+def test_csv_tables_carry_their_units_beside_them(tmp_path):
+    import json
+
+    import pandas as pd
+
+    from gearwalk.io import write_csv
+
+    t = pd.DataFrame({"x_f": [465.8], "x_f_change_pct": [-4.6], "lambda_max_wet": [0.04],
+                      "source": ["this model"]})
+    write_csv(t, tmp_path / "t.csv", index=False)
+    units = json.loads((tmp_path / "t.units.json").read_text())
+    assert units == {"x_f": "m", "x_f_change_pct": "%", "lambda_max_wet": "rad"}
+    assert pd.read_csv(tmp_path / "t.csv").equals(t)  # the CSV itself is plain

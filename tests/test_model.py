@@ -117,14 +117,25 @@ def test_mu_curves_and_slope():
 
 
 def test_locked_wheel_does_not_spin_backwards():
+    # a stuck tyre (omega_t = 0) rolling on at 30 m/s: friction drives it forward with T_o
     p = pack(resolve())
+    w = model.prepare(p)
     y = np.zeros(12)
-    y[1] = 0.17
-    y[4] = 0.14
-    y[6] = 30.0
+    y[1], y[4], y[6] = 0.17, 0.14, 30.0
     out = np.empty(12)
-    model.derivatives(y, p, 25000.0, out, model.prepare(p))  # stuck tyre, brake torque > friction torque
+    T_o = model.rhs(y, p, 0.0, out, w)[7]
+    assert 0.0 < T_o < 25000.0  # the precondition: the brake torque holds the tyre
+    model.derivatives(y, p, 25000.0, out, w)
     assert out[11] == 0.0
+    # a brake torque below T_o lets it spin up, by exactly (T_o - M_b) / J_t
+    J_t = 1.0 / w[model.W_INV_JT]
+    model.derivatives(y, p, 0.5 * T_o, out, w)
+    assert out[11] == pytest.approx(0.5 * T_o / J_t, rel=1e-12)
+    # a turning tyre feels the whole torque, held or not: omega_t' = (T_o - M_b) / J_t < 0
+    y[11] = 1.0
+    T_o1 = model.rhs(y, p, 0.0, out, w)[7]
+    model.derivatives(y, p, 25000.0, out, w)
+    assert out[11] == pytest.approx((T_o1 - 25000.0) / J_t, rel=1e-12) and out[11] < 0
     assert p[INDEX["M_sm"]] > 0
 
 

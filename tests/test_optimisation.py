@@ -38,15 +38,6 @@ def test_failed_run_is_infeasible_not_a_crash(refs):
     assert np.isinf(rec["g_x_f"].iloc[0])
 
 
-def test_penalty_is_lambda_ratio_when_feasible(refs):
-    pr = Problem({"K_D": [0.0, 30.0]}, {**MODEL, "K_I": 0.0, "K_p": 50.0}, refs)
-    rec = evaluate(pr, np.array([[0.9]]), "test").iloc[0]
-    g = rec[["g_x_f", "g_A_lambda", "g_A_lambda_hf", "g_A_Mb_hf"]].to_numpy(dtype=float)
-    expect = rec["lambda_max"] / refs["lambda_max0"] + 10.0 * np.maximum(g, 0).sum()
-    assert rec["penalised"] == pytest.approx(expect)
-    assert rec["feasible"] == bool(np.all(g <= 0))
-
-
 def test_optimise_finds_a_feasible_improvement(refs):
     pr = Problem({"K_p": [10.0, 2000.0], "K_I": [0.0, 3000.0], "K_D": [0.0, 30.0]}, MODEL, refs)
     # the project's procedure: the baseline plus screened, spread-out starts

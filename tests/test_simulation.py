@@ -144,8 +144,14 @@ def test_feedforward_target_follows_eq20():
 
 def test_t_max_is_marked_not_cut_silently():
     r = gw.simulate({"t_max": 3.0})
-    assert r.status == "t_max"
-    assert gw.criteria(r)["status"] == "t_max"
+    df = r.to_frame()
+    c = gw.criteria(r)
+    assert r.status == "t_max" and c["status"] == "t_max"
+    # the series run to t_max, the aircraft still rolling (about 62 of 77 m/s), and x_f is the
+    # distance covered by then, not a stopping distance
+    assert df["t"].iloc[-1] == pytest.approx(3.0)
+    assert 55.0 < df["v_f"].iloc[-1] < 70.0
+    assert c["x_f"] == df["x_f"].iloc[-1] < 0.5 * gw.criteria(gw.simulate())["x_f"]
 
 
 def test_divergence_is_a_status_not_a_crash():
@@ -169,17 +175,29 @@ def test_batch_equals_single_runs_and_is_deterministic():
 
 
 def test_consistent_kinetic_energy_option_changes_the_dynamics():
+    # the consistent kinetic energy (docs/model.md) keeps the braking the same (same torque peak,
+    # x_f within 0.5 %) but lowers the gear walk: lambda_max -11.1 %, A_lambda -26 % (measured)
     a = gw.criteria(gw.simulate())
     b = gw.criteria(gw.simulate({"kinetic_energy": "consistent"}))
-    assert a["lambda_max"] != b["lambda_max"]
+    assert b["lambda_max"] / a["lambda_max"] - 1 == pytest.approx(-0.111, abs=0.01)
+    assert b["A_lambda"] / a["A_lambda"] - 1 == pytest.approx(-0.263, abs=0.03)
+    assert b["x_f"] == pytest.approx(a["x_f"], rel=5e-3)
+    assert b["M_b_max"] == pytest.approx(a["M_b_max"], rel=1e-9)
 
 
 def test_result_frame_has_the_documented_columns():
     df = gw.simulate({"t_max": 2.0}).to_frame()
-    for c in "t x_f v_f z_f lambda s sigma sigma_ref P_b M_b".split():
-        assert c in df.columns
-    assert np.allclose(np.diff(df["t"]), 1.0e-3)
-    assert df.attrs["units"]["P_b"] == "MPa"
+    units = {"t": "s", "x_f": "m", "v_f": "m/s", "z_f": "m", "v_z": "m/s", "lambda": "rad",
+             "dlambda": "rad/s", "s": "m", "ds": "m/s", "sigma": "-", "sigma_ref": "-",
+             "P_cmd": "MPa", "P_b": "MPa", "M_b": "N*m", "v_w": "m/s", "omega_t": "rad/s",
+             "omega_w": "rad/s", "F_z": "N", "f_x": "N", "delta_t": "m"}
+    assert list(df.columns) == list(units) and df.attrs["units"] == units
+    assert np.allclose(np.diff(df["t"]), 1.0e-3) and df["t"].iloc[0] == 0.0
+    # the columns are what they say: x_f integrates v_f; the slip is 1 - v_w / v_f
+    x = df["x_f"].to_numpy()
+    v = df["v_f"].to_numpy()
+    assert np.allclose(np.diff(x), 0.5e-3 * (v[1:] + v[:-1]), rtol=1e-4)
+    assert x[0] == 0.0 and v[0] == pytest.approx(77.0)
 
 
 @pytest.mark.parametrize("bad,needle", [

@@ -8,9 +8,13 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 import yaml
+
+import gearwalk as gw
+from gearwalk.paper import TABLE7
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
@@ -169,10 +173,24 @@ def test_optimisation_outputs(study):
         assert {"stage", "feasible", "lambda_max", "g_x_f"} <= set(h.columns)
         t = pd.read_csv(res / "optimisation" / case / "table.csv")
         assert list(t["source"].str[:9]) == ["the paper", "this mode"]
+        # the optimum's criteria are the model's at its variables (an independent run), and
+        # it is the history's best feasible point
+        base = json.loads((res / "validation" / "criteria.json").read_text())["parameters"]
+        again = gw.criteria(gw.simulate({**base, **opt["variables"]}))
+        assert again["lambda_max"] == pytest.approx(opt["criteria"]["lambda_max"], rel=1e-9)
+        assert again["x_f"] == pytest.approx(opt["criteria"]["x_f"], rel=1e-9)
+        if opt["feasible"]:
+            assert opt["criteria"]["lambda_max"] == pytest.approx(
+                h.loc[h["feasible"], "lambda_max"].min(), rel=1e-12)
     front = pd.read_parquet(res / "pareto" / "front.parquet")
     assert {"K_p", "K_I", "K_D", "b", "x_f", "lambda_max", "A_Mb_hf"} <= set(front.columns)
+    f = front[["lambda_max", "x_f"]].to_numpy()
+    dominated = [(np.all(f <= f[i], axis=1) & np.any(f < f[i], axis=1)).any() for i in range(len(f))]
+    assert len(f) >= 2 and not any(dominated)  # a front: no member dominated by another
     t7 = pd.read_csv(res / "pareto" / "table7.csv")
-    assert (t7["source"] == "paper").sum() == 9
+    paper = t7[t7["source"] == "paper"]
+    assert np.allclose(paper[["K_p", "K_I", "K_D", "b", "lambda_max", "x_f"]].to_numpy(),
+                       np.array(TABLE7))
     grid = pd.read_parquet(res / "robustness" / "grid.parquet")
     assert set(grid["runway"]) == {"dry", "wet"} and set(grid["sink_speed"]) == {0.5, 2.0}
     assert {"baseline", "structure_feedback", "feedback", "feedforward"} <= set(grid["design"])
@@ -267,6 +285,9 @@ def test_report_renders_in_a_real_browser(study):
     m = re.search(r'id="pareto-plot"[^>]*data-rendered="(\d+)"', dom)
     assert m and int(m.group(1)) == dom.count('class="pt ours"') + dom.count('class="pt paper"')
     assert dom.count('class="pt paper"') == 9
+    # HTML built in Python (the robust and uncertain paragraphs) is shown as HTML, not as text
+    for tag in ("&lt;p&gt;", "&lt;ul&gt;", "&lt;li&gt;", "&lt;table"):
+        assert tag not in dom, tag
     # of the test study, into its own folder (never the paper study's results/)
     shot = ROOT / "results_test" / "report" / "browser_test_screenshot.png"
     shot.parent.mkdir(parents=True, exist_ok=True)
@@ -348,9 +369,11 @@ def test_study_your_own_aircraft_end_to_end(tmp_path):
     assert not (wd / "results").exists()
     opt = json.loads((res / "optimisation" / "quiet_gear" / "optimum.json").read_text())
     assert opt["objective"] == "A_lambda" and set(opt["variables"]) == {"K_p", "K_D"}
-    if opt["feasible"]:
-        assert opt["criteria"]["x_f"] <= 1.05 * opt["references"]["x_f0"] + 1e-9
+    # feasible exactly when the case's one constraint holds; the objective no worse than the
+    # baseline's (the baseline is the search's first point)
+    assert opt["feasible"] == (opt["criteria"]["x_f"] <= 1.05 * opt["references"]["x_f0"])
     h = pd.read_parquet(res / "optimisation" / "quiet_gear" / "history.parquet")
+    assert opt["criteria"]["A_lambda"] <= h["A_lambda"].iloc[0]
     assert list(c for c in h.columns if c.startswith("g_")) == ["g_x_f"]
     assert not (res / "optimisation" / "feedback").exists()
     base = json.loads((res / "validation" / "criteria.json").read_text())
@@ -360,4 +383,81 @@ def test_study_your_own_aircraft_end_to_end(tmp_path):
     ranking = pd.read_csv(res / "identification" / "ranking.csv")
     assert list(ranking["form"]) == ["torque_lag"] and ranking["n_targets"].iloc[0] == 4
     text = (res / "report" / "report.html").read_text()
-    assert "drop test (made up)" in text and "quiet_gear" in text
+    # the report is the user's study against the user's reference, not the paper's reproduction
+    h1 = re.search(r"<h1>(.*?)</h1>", text).group(1)
+    assert h1 == "gearwalk: gear-walk study against drop test (made up)"
+    assert "reproduction of" not in re.search(r"<title>(.*?)</title>", text).group(1)
+    assert "the 28 targets" not in text and "fitted to the 4 results of drop test" in text
+    assert "<th>drop test (made up)</th>" in text and "<th>paper_model</th>" not in text
+    assert "claimed by the paper" in text  # Section 5.1.5 is the paper's, not the drop test's
+    assert "adopt-set results_my_aircraft/identification/parameter_set.yaml" in text
+    # the custom case by its own objective, with its reduction of that objective
+    case = re.search(r'<ul id="own-cases">(.*?)</ul>', text, re.S).group(1)
+    assert "quiet_gear (minimises A_lambda): A_lambda" in case
+    red = 100.0 * (1.0 - opt["criteria"]["A_lambda"] / base["criteria"]["A_lambda"])
+    assert f"{red:.1f} % lower" in case
+
+
+def _readme_commands():
+    """Every ``snakemake ...`` and ``python -m gearwalk ...`` command of the README, as written
+    (inline code and code blocks), in order, without duplicates."""
+    text = (ROOT / "README.md").read_text()
+    found = []
+    for lang, block in re.findall(r"^```(\w*)\n(.*?)^```", text, re.S | re.M):
+        if lang == "bash":
+            found += [ln.split("  #")[0].strip() for ln in block.splitlines()]
+    found += [" ".join(c.split()) for c in
+              re.findall(r"`((?:snakemake|python -m gearwalk)[^`]*)`", text)]
+    out = []
+    for c in found:
+        placeholder = re.search(r"\b[A-Z]{3,}\b|\[|<", c)  # `inspect PATH [--full]`
+        if c.startswith(("snakemake ", "python -m gearwalk ")) and c not in out and not placeholder:
+            out.append(c)
+    return out
+
+
+# README commands a test cannot run as written here, each with its reason
+NOT_RUN = {
+    "python -m gearwalk readme --check": "needs the paper study's results/ (test_readme checks "
+                                         "the README's numbers against the committed summary)",
+    "python -m gearwalk readme": "writes the repository's README from the paper study's results",
+}
+
+
+def test_readme_commands_run_as_written(study):
+    # every snakemake command of the README parses and plans (dry run) on the small config,
+    # in the test study's folder (results/ paths read as results_test/); every command-line
+    # call runs as written there
+    cmds = _readme_commands()
+    assert any(c.startswith("snakemake") for c in cmds) and any("gearwalk simulate" in c for c in cmds)
+    ran = []
+    for c in cmds:
+        if c in NOT_RUN or c.startswith("python -m gearwalk adopt-set"):
+            continue  # adopt-set writes into the package: the own-aircraft test covers its input
+        args = c.split()
+        if args[0] == "snakemake":
+            args = [a.replace("results/", "results_test/") for a in args[1:]]
+            if "--configfile" in args:  # the test config first, the command's files over it
+                i = args.index("--configfile")
+                args.insert(i + 1, str(study / "config" / "test.yaml"))
+                cmd = [*SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "-d", str(study), *args, "-n"]
+            else:
+                cmd = [*SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "-d", str(study), *args,
+                       "--configfile", str(study / "config" / "test.yaml"), "-n"]
+            if "--profile" in args:  # the SLURM profile: planned from the repository
+                cmd = [*SNAKEMAKE, *args, "-n"]
+            if "--report" in args:  # writes report.html from the study's results
+                cmd = cmd[:-1]
+        else:
+            cmd = [sys.executable, *args[1:]]
+        r = subprocess.run(cmd, capture_output=True, text=True, timeout=600,
+                           cwd=ROOT if "--profile" in args else study)
+        assert r.returncode == 0, f"{c}\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}"
+        ran.append(c)
+    assert len(ran) >= 15, ran
+    # forcing a stage by the README's command plans that stage (the alias alone would not)
+    plan = planned(study, "-f", "results_test/optimisation/feedback/optimum.json")
+    assert plan.get("optimise") == 1
+    assert planned(study, "-f", "sensitivity") == {"sensitivity": 1}
+    assert {"sensitivity", "report"} <= set(planned(study, "-R", "sensitivity"))
+    assert (study / "run.parquet").exists() and (study / "run.png").exists()

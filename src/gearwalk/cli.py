@@ -55,6 +55,10 @@ def read_params_file(path) -> dict:
     import yaml
 
     path = Path(path)
+    if path.is_dir():
+        raise CliError(f"{path}: is a directory; allowed: a YAML file of parameter values")
+    if path.exists() and not path.is_file():
+        raise CliError(f"{path}: not a regular file (a pipe or device); allowed: a YAML file")
     if not path.is_file():
         raise CliError(f"{path}: no such file")
     try:
@@ -139,7 +143,7 @@ def _cmd_simulate(args) -> int:
         if plot:
             from .plotting import fig4
 
-            fig4({"this run": result.to_frame()}, plot, title="gearwalk simulate")
+            fig4({"this run": result.to_frame()}, plot, title=_title(overrides, model))
 
     if out:  # the series file is renamed into place only when the plot succeeded too
         with atomic_path(out) as tmp:
@@ -149,6 +153,56 @@ def _cmd_simulate(args) -> int:
             draw()
     else:
         draw()
+    return 0
+
+
+def _title(overrides: dict, model: str) -> str:
+    """A plot title that says what the run is: its parameters that differ from the set's."""
+    from .parameters import resolve as _resolve
+
+    base = _resolve({}, model)
+    diff = {k: v for k, v in _resolve(overrides, model).items() if base.get(k) != v}
+    if not diff:
+        return f"{model} (the parameter set as it is)"
+    shown = ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}"
+                      for k, v in list(diff.items())[:6])
+    return f"{model} with {shown}" + (f" (+{len(diff) - 6} more)" if len(diff) > 6 else "")
+
+
+def _cmd_compare(args) -> int:
+    """Two saved runs side by side: their criteria and their differing parameters."""
+    from .io import read_parquet
+    from .performance import CRITERIA_UNITS
+
+    plot = check_output(args.plot, "--plot", _plot_suffixes()) if args.plot else None
+    runs = []
+    for path in (args.a, args.b):
+        df = read_parquet(path)
+        if "criteria" not in df.attrs:
+            raise CliError(f"{path}: has no criteria in its metadata (save runs with "
+                           "python -m gearwalk simulate --out)")
+        runs.append((Path(path).stem, df))
+    (na, a), (nb, b) = runs
+    ca, cb = a.attrs["criteria"], b.attrs["criteria"]
+    print(f"{'criterion':<14} {'unit':<6} {na:>14} {nb:>14} {'change':>10}")
+    for k in ca:
+        x, y = ca[k], cb.get(k)
+        if isinstance(x, (int, float)) and isinstance(y, (int, float)):
+            ch = f"{100.0 * (y / x - 1.0):+.1f} %" if x else ""
+            print(f"{k:<14} {CRITERIA_UNITS.get(k, ''):<6} {x:>14.6g} {y:>14.6g} {ch:>10}")
+        else:
+            print(f"{k:<14} {'':<6} {str(x):>14} {str(y):>14}")
+    pa, pb = a.attrs.get("parameters", {}), b.attrs.get("parameters", {})
+    diff = {k: (pa.get(k), pb.get(k)) for k in sorted(set(pa) | set(pb)) if pa.get(k) != pb.get(k)}
+    print("\nparameters that differ:" + ("" if diff else " none"))
+    for k, (x, y) in diff.items():
+        print(f"  {k:<14} {x!s:>14} {y!s:>14}")
+    if plot:
+        from .plotting import fig4
+
+        title = ("; ".join(f"{k}: {x} vs {y}" for k, (x, y) in list(diff.items())[:4])
+                 or "the same parameters")
+        fig4({na: a, nb: b}, plot, title=title)
     return 0
 
 
@@ -225,6 +279,9 @@ def _cmd_inspect(args) -> int:
     meta = df.attrs
     units = meta.get("units", {})
     print(f"{args.path}: {len(df)} rows x {len(df.columns)} columns")
+    if "digest" not in meta:
+        print("UNVERIFIED: no gearwalk metadata (not written by gearwalk, or by a version "
+              "without digests): its content cannot be checked, its units are unknown")
     print("\ncolumns:")
     for c in df.columns:
         print(f"  {c:<24} {str(df[c].dtype):<10} {units.get(c, '')}")
@@ -309,6 +366,11 @@ def main(argv=None) -> int:
                          "the package")
     ap_.add_argument("path")
     ap_.add_argument("--name", help="the set's name (default: the file's name: field)")
+    cp = sub.add_parser("compare", help="two saved runs (simulate --out) side by side: "
+                        "criteria, differing parameters, an overlay plot")
+    cp.add_argument("a")
+    cp.add_argument("b")
+    cp.add_argument("--plot", help="save Fig. 4's panels of both runs overlaid")
     ip = sub.add_parser("inspect", help="print a Parquet file's schema, metadata and summary")
     ip.add_argument("path")
     ip.add_argument("--full", action="store_true", help="all metadata and rows of the summary")
@@ -316,7 +378,8 @@ def main(argv=None) -> int:
     from .io import ResultFileError
 
     commands = {"simulate": _cmd_simulate, "params": _cmd_params, "sets": _cmd_sets,
-                "adopt-set": _cmd_adopt, "inspect": _cmd_inspect, "readme": _cmd_readme}
+                "adopt-set": _cmd_adopt, "inspect": _cmd_inspect, "readme": _cmd_readme,
+                "compare": _cmd_compare}
     try:
         return commands[args.command](args)
     except (ParameterError, CliError, ResultFileError, OSError, ValueError) as exc:

@@ -21,6 +21,24 @@ class ConfigError(ValueError):
     """A configuration value that the study cannot run with."""
 
 
+def schema_errors(config: dict, schema_path) -> list[str]:
+    """The JSON schema's complaints about ``config``, each naming the key: ``"nsga2.variables:
+    {} should be non-empty"`` (Snakemake's ``validate`` names only the value). Empty when the
+    config passes. Needs ``jsonschema`` (installed with Snakemake)."""
+    from pathlib import Path
+
+    import jsonschema
+    import yaml
+
+    schema = yaml.safe_load(Path(schema_path).read_text())
+    out = []
+    for e in sorted(jsonschema.Draft202012Validator(schema).iter_errors(config),
+                    key=lambda e: list(map(str, e.absolute_path))):
+        where = ".".join(map(str, e.absolute_path)) or "config"
+        out.append(f"{where}: {e.message}")
+    return out
+
+
 def check_ranges(where: str, ranges: dict, model: dict | None = None) -> None:
     """Check ``{parameter: [low, high]}``: known names, low < high, physical ends.
 
@@ -59,11 +77,28 @@ def check_ranges(where: str, ranges: dict, model: dict | None = None) -> None:
 
 def check_corners(where: str, ranges: dict, model: dict | None = None) -> None:
     """Every combination of range ends must give a valid model (ends valid alone may cross,
-    e.g. ``P_0: [0, 8.29]`` with ``P_x: [8.0, 8.31]`` puts some samples at ``P_0 >= P_x``)."""
+    e.g. ``P_0: [0, 8.29]`` with ``P_x: [8.0, 8.31]`` puts some samples at ``P_0 >= P_x``).
+    Up to :data:`MAX_CORNER_RANGES` ranges every corner; beyond, 2^12 seeded random corners
+    and every corner of each pair of ranges (where two ends cross)."""
     names = list(ranges)
-    if len(names) < 2 or len(names) > MAX_CORNER_RANGES:
+    if len(names) < 2:
         return
-    for ends in itertools.product(*(ranges[n] for n in names)):
+    if len(names) <= MAX_CORNER_RANGES:
+        corners = itertools.product(*(ranges[n] for n in names))
+    else:
+        import random
+
+        rng = random.Random(0)
+        mid = [ranges[n][0] for n in names]
+        pairs = []
+        for i, j in itertools.combinations(range(len(names)), 2):
+            for a, b in itertools.product(ranges[names[i]], ranges[names[j]]):
+                c = list(mid)
+                c[i], c[j] = a, b
+                pairs.append(c)
+        sampled = [[rng.choice(ranges[n]) for n in names] for _ in range(2 ** MAX_CORNER_RANGES)]
+        corners = itertools.chain(pairs, sampled)
+    for ends in corners:
         corner = dict(zip(names, ends))
         try:
             resolve({**(model or {}), **corner})
@@ -85,6 +120,64 @@ def check_constraints(key: str, constraints) -> None:
     if len(set(names)) != len(names):
         raise ConfigError(f"{key}.constraints: a criterion appears twice ({names}); allowed: "
                           "one limit per criterion")
+
+
+def check_unique(key: str, values) -> None:
+    """A list whose entries must differ (runways, sink speeds)."""
+    seen = [v for i, v in enumerate(values) if v in values[:i]]
+    if seen:
+        raise ConfigError(f"{key}: value {list(values)!r} repeats {seen[0]!r}; allowed: each "
+                          "entry once")
+
+
+def check_results_dir(value) -> None:
+    """``results_dir``: a folder (or a path that can become one), not a file."""
+    from pathlib import Path
+
+    p = Path(str(value))
+    if p.exists() and not p.is_dir():
+        raise ConfigError(f"results_dir: value {str(value)!r} is an existing file; allowed: a "
+                          "folder, or a path where one can be made")
+    parent = next((q for q in [p, *p.parents] if q.exists()), None)
+    if parent is not None and not parent.is_dir():
+        raise ConfigError(f"results_dir: value {str(value)!r} lies under the file "
+                          f"{str(parent)!r}; allowed: a folder path")
+
+
+# magnitudes outside which a value is legitimate but suspicious for a transport aircraft's
+# main gear: warned about (log and the report's banner), not refused
+PLAUSIBLE = {
+    "sink_speed": (0.0, 3.7, "the certification limit sink speed is 3.05 m/s (10 ft/s)"),
+    "v_0": (25.0, 110.0, "touchdown speeds of transport aircraft are 55-90 m/s"),
+    "M": (500.0, 4.0e5, "the sprung mass one main gear carries"),
+    "t_max": (0.0, 300.0, "a landing stops within a minute or two"),
+}
+
+
+def plausibility_warnings(config: dict) -> list[str]:
+    """Values a schema and the physics accept but no aircraft has, each with what is
+    expected: the model's, the robustness and uncertain sink speeds, ``v_stop`` near
+    ``v_0``. Empty when nothing is suspicious."""
+    out = []
+    model = study_model(config.get("model"))
+
+    def check(key, name, v):
+        lo, hi, why = PLAUSIBLE[name]
+        if isinstance(v, (int, float)) and not lo <= v <= hi:
+            out.append(f"{key}: value {v:g} is outside {lo:g}-{hi:g} ({why})")
+
+    for name in PLAUSIBLE:
+        if name in model:
+            check(f"model.{name}", name, model[name])
+    for sec in ("robustness", "uncertain"):
+        for v in (config.get(sec) or {}).get("sink_speeds", []):
+            check(f"{sec}.sink_speeds", "sink_speed", v)
+    v0, vs = model.get("v_0"), model.get("v_stop")
+    if isinstance(v0, (int, float)) and isinstance(vs, (int, float)) and vs > 0.5 * v0:
+        out.append(f"model.v_stop: value {vs:g} m/s is more than half of v_0 = {v0:g} m/s: "
+                   "the stop ends while the aircraft is still fast (x_f is not a stopping "
+                   "distance)")
+    return out
 
 
 def check_start(key: str, start: dict, ranges: dict, what: str) -> None:
@@ -221,9 +314,15 @@ def check_config(config: dict) -> None:
     value; NSGA-II's ``t_max`` beyond brake onset; runways and sink speeds valid; the
     figure design one of the designs; the identification's forms and ensemble.
     """
+    raw_forms = (config.get("identification") or {}).get("forms")
     config = without_removed(config)
     if config.get("optimisation") is not None and not config["optimisation"].get("cases"):
         raise ConfigError("optimisation.cases: every case was removed; allowed: at least one")
+    if raw_forms is not None and not config["identification"].get("forms"):
+        raise ConfigError("identification.forms: every form was removed; allowed: at least "
+                          "one (the study's model is identified as one of them)")
+    if "results_dir" in config:
+        check_results_dir(config["results_dir"])
     model = study_model(config.get("model"))
     if config.get("uncertain"):
         check_uncertain(config["uncertain"], config, model)
@@ -272,6 +371,7 @@ def check_config(config: dict) -> None:
     nsga = config.get("nsga2")
     if nsga:
         check_ranges("nsga2.variables", nsga["variables"], model)
+        check_constraints("nsga2", nsga.get("constraints"))
         if nsga.get("center_case") and nsga["center_case"] not in cases:
             raise ConfigError(f"nsga2.center_case: value {nsga['center_case']!r} is not an "
                               f"optimisation case; allowed: {', '.join(cases)} or null")
@@ -287,6 +387,10 @@ def check_config(config: dict) -> None:
         except ParameterError as exc:
             raise ConfigError(f"robust.t_max: value {robust['t_max']} ({exc})") from None
     rob = config.get("robustness")
+    for sec in ("robustness", "uncertain"):
+        for key in ("runways", "sink_speeds"):
+            if (config.get(sec) or {}).get(key) is not None:
+                check_unique(f"{sec}.{key}", list(config[sec][key]))
     if rob:
         for rw in rob["runways"]:
             try:

@@ -218,10 +218,39 @@ def verify_results(folder) -> list[str]:
     return out
 
 
+def csv_units(columns) -> dict:
+    """Units of a CSV's columns: the registry's (:func:`gearwalk.units.units_of`), ``%`` for
+    ``*_pct``, and a known column's unit for its ``*_wet``, ``*_icy``, ``*_paper``,
+    ``*_nominal`` variants."""
+    from .units import UNITS, units_of
+
+    out = units_of(columns)
+    for c in columns:
+        c = str(c)
+        if c in out:
+            continue
+        if c.endswith("_pct"):
+            out[c] = "%"
+            continue
+        for suffix in ("_wet", "_icy", "_paper", "_nominal", "_study_nominal"):
+            if c.endswith(suffix) and c[: -len(suffix)] in UNITS:
+                out[c] = UNITS[c[: -len(suffix)]]
+                break
+    return out
+
+
 def write_csv(df: pd.DataFrame, path, **kw) -> None:
-    """Write a CSV atomically."""
+    """Write a CSV atomically, with its columns' units beside it in ``<name>.units.json``
+    (``{column: unit}``; what the table's readers need and a CSV header cannot hold)."""
     with atomic_path(path) as tmp:
         df.to_csv(tmp, **kw)
+    cols = list(df.columns) + ([df.index.name] if kw.get("index", True) and df.index.name
+                               else [])
+    units = csv_units(cols)
+    if units:
+        side = Path(path).with_suffix(".units.json")
+        with atomic_path(side) as tmp:
+            tmp.write_text(json.dumps(units, indent=1) + "\n")
 
 
 def write_text(text: str, path) -> None:

@@ -47,7 +47,7 @@ log = logging.getLogger(__name__)
 
 __all__ = ["Problem", "references_from", "evaluate", "pattern_search", "optimise",
            "OptimisationResult", "read_optimum", "CONSTRAINTS", "PAPER_CONSTRAINTS",
-           "start_values", "problem_from_case", "constraint_limit", "record"]
+           "start_values", "problem_from_case", "constraint_limit", "record", "optimum_flags"]
 
 # Eqs. 15-18: criterion <= max * (the baseline's value of `of`)
 PAPER_CONSTRAINTS = (
@@ -291,6 +291,8 @@ class OptimisationResult:
         The baseline's ``x_f`` and ``lambda_max``.
     objective : str
         The criterion minimised.
+    bounds : dict
+        The variables' ranges ``{name: [low, high]}`` searched.
     """
 
     variables: dict
@@ -303,6 +305,12 @@ class OptimisationResult:
     baseline: dict = field(default_factory=dict)
     objective: str = "lambda_max"
     evaluations: int = 0
+    bounds: dict = field(default_factory=dict)
+
+    @property
+    def flags(self) -> list[str]:
+        """What an engineer should look at before using the optimum (:func:`optimum_flags`)."""
+        return optimum_flags(self.variables, self.bounds, self.criteria)
 
     @property
     def improvement(self) -> float:
@@ -320,17 +328,50 @@ class OptimisationResult:
                 "lambda_improvement_pct": (100.0 * (1.0 - self.criteria["lambda_max"]
                                                     / self.references["lambda_max0"])),
                 "evaluations": len(self.history) or self.evaluations,
-                "baseline": self.baseline, "paper": OPTIMA.get(self.case)}  # the paper's numbers
+                "baseline": self.baseline, "bounds": self.bounds, "flags": self.flags,
+                "paper": OPTIMA.get(self.case)}  # the paper's numbers
 
     @classmethod
     def from_dict(cls, d: dict) -> "OptimisationResult":
         return cls(d["variables"], d["criteria"], d["feasible"], d["references"],
                    pd.DataFrame(), d.get("starts", []), d.get("case", ""), d.get("baseline", {}),
-                   d.get("objective", "lambda_max"), d.get("evaluations", 0))
+                   d.get("objective", "lambda_max"), d.get("evaluations", 0),
+                   d.get("bounds", {}))
 
     def write(self, path) -> None:
         """Write ``optimum.json``."""
         write_json(self.to_dict(), path)
+
+
+# a slip this close to 1 is a wheel locked for part of the stop, which anti-skid exists to avoid
+LOCKED_SIGMA = 0.99
+
+
+def optimum_flags(variables: dict, bounds: dict, criteria: dict, rel: float = 1.0e-3) -> list[str]:
+    """Warnings about an optimum: variables on a bound of their range (within ``rel`` of its
+    width: the optimum may lie outside) and a locked wheel (``sigma_max >= LOCKED_SIGMA``).
+
+    >>> optimum_flags({"K_p": 2000.0, "K_D": 3.0}, {"K_p": [10, 2000], "K_D": [0, 30]},
+    ...               {"sigma_max": 0.999})
+    ['K_p on its upper bound (2000)', 'wheel locked: sigma_max 0.999']
+    """
+    def num(v):
+        return f"{v:.0f}" if abs(v) >= 1.0e4 else f"{v:g}"
+
+    out = []
+    for k, v in variables.items():
+        if k not in bounds:
+            continue
+        lo, hi = bounds[k]
+        tol = rel * (hi - lo)
+        if v <= lo + tol:
+            out.append(f"{k} on its lower bound ({num(lo)})")
+        elif v >= hi - tol:
+            out.append(f"{k} on its upper bound ({num(hi)})")
+    sig = criteria.get("sigma_max")
+    if sig is not None and sig >= LOCKED_SIGMA:
+        out.append(f"wheel locked: sigma_max {sig:.3f}")
+    return out
 
 
 def read_optimum(path) -> OptimisationResult:
@@ -387,7 +428,9 @@ def _best(problem: Problem, points) -> OptimisationResult:
     start_points = [dict(zip(problem.names, map(float, x)))
                     for x in problem.to_physical(np.array(points))]
     return OptimisationResult(variables, crit, bool(len(feas)), dict(problem.references), hist,
-                              start_points, objective=problem.objective)
+                              start_points, objective=problem.objective,
+                              bounds={k: [float(lo), float(hi)]
+                                      for k, (lo, hi) in problem.variables.items()})
 
 
 def optimise(problem: Problem, start: dict, pattern: dict | None = None,

@@ -154,7 +154,39 @@ def load_reference(path=None) -> Reference:
     if unknown:
         raise ValueError(f"reference_data: {path}: unknown sections {unknown}; allowed: "
                          + ", ".join(sorted(known)))
+    def number(where, v, positive=True):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or v != v or v in (
+                float("inf"), float("-inf")) or (positive and v <= 0):
+            raise ValueError(f"reference_data: {path}: {where}: value {v!r}; allowed: a finite "
+                             + ("positive " if positive else "") + "number")
+
+    for sec in ("table2", "references", "table3", "optima"):
+        if not isinstance(data.get(sec) or {}, dict):
+            raise ValueError(f"reference_data: {path}: {sec} must be a mapping")
+    for q, row in (data.get("table2") or {}).items():
+        if q not in TABLE2:
+            raise ValueError(f"reference_data: {path}: table2.{q}: unknown quantity; allowed: "
+                             + ", ".join(TABLE2))
+        if not isinstance(row, dict) or "model" not in row:
+            raise ValueError(f"reference_data: {path}: table2.{q} needs a 'model' value")
+        for col in ("model", "prototype"):
+            if col in row:
+                number(f"table2.{q}.{col}", row[col])
+    for k, v in (data.get("references") or {}).items():
+        if k not in REFERENCES:
+            raise ValueError(f"reference_data: {path}: references.{k}: unknown; allowed: "
+                             + ", ".join(REFERENCES))
+        number(f"references.{k}", v)
+    for case, o in (data.get("optima") or {}).items():
+        for q in ("x_f", "lambda_max"):
+            if q not in (o or {}):
+                raise ValueError(f"reference_data: {path}: optima.{case} needs {q}")
+            number(f"optima.{case}.{q}", o[q])
+        if "improvement" in o:
+            number(f"optima.{case}.improvement", o["improvement"], positive=False)
     for k, v in (data.get("table3") or {}).items():
+        for j, x in enumerate(v if isinstance(v, (list, tuple)) else [v]):
+            number(f"table3.{k}[{j}]", x, positive=False)
         if len(v) != 6:
             raise ValueError(f"reference_data: {path}: table3.{k} needs 6 values "
                              "(x_f, lambda_max, A_lambda, A_lambda_hf, A_Mb_hf, average)")
@@ -162,6 +194,8 @@ def load_reference(path=None) -> Reference:
         if len(r) != 6:
             raise ValueError(f"reference_data: {path}: table7[{i}] needs 6 values "
                              "(K_p, K_I, K_D, b, lambda_max, x_f)")
+        for j, x in enumerate(r):
+            number(f"table7[{i}][{j}]", x, positive=j >= 3)
     return Reference(str(data.get("name", path.stem)), data.get("table2") or {},
                      data.get("references") or {},
                      {k: tuple(v) for k, v in (data.get("table3") or {}).items()},

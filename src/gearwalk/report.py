@@ -169,7 +169,8 @@ def verdicts(d: dict, reference: Reference = PAPER) -> list[dict]:
         rows.append({"group": "Table 2 (validation)", "item": r["quantity"],
                      "paper": r["paper_model"], "ours": r["this_model"],
                      "difference": f"{e:+.1f} %", "verdict": _verdict(e, TOL["table2"]),
-                     "note": "baseline model against the paper's model"})
+                     "note": "baseline model against the paper's model" if reference.is_paper
+                     else f"baseline model against {reference.name}"})
     rows.extend(group_verdicts(d))
     s = d["sensitivity"]
     if s.get("paper_top5"):
@@ -223,7 +224,8 @@ def verdicts(d: dict, reference: Reference = PAPER) -> list[dict]:
                          "paper": f"{fmt(plo)}-{fmt(phi)}", "ours": f"{fmt(lo)}-{fmt(hi)}",
                          "difference": f"ends within {err:.0f} %",
                          "verdict": _verdict(err, TOL["range_pct"]),
-                         "note": f"{len(front)} members (paper {len(t7)})"})
+                         "note": f"{len(front)} members (paper {len(t7)})" if reference.is_paper
+                         else f"{len(front)} members ({reference.name}: {len(t7)})"})
         sm = d["identification"]["study_model"]
         if np.isfinite(sm.get("ratio", np.nan)):
             pr = t7[np.argmin(t7[:, 3]), 4] / t7[np.argmax(t7[:, 3]), 4]
@@ -232,11 +234,14 @@ def verdicts(d: dict, reference: Reference = PAPER) -> list[dict]:
                          "item": "trend: lambda_max(b = 17) / lambda_max(b = 675)",
                          "paper": pr, "ours": sm["ratio"], "difference": f"{diff:+.3f}",
                          "verdict": _verdict(diff, TOL["ratio"]),
-                         "note": f"the paper's nine designs on our model; rank correlation "
-                                 f"{sm['spearman']:.2f}"})
-    for claim in d["robustness_claims"]:
-        rows.append({"group": "Section 5.1.5 (robustness)", "item": claim["claim"],
-                     "paper": "yes", "ours": "yes" if claim["holds"] else "no",
+                         "note": ("the paper's nine designs" if reference.is_paper else
+                                  f"the {len(t7)} designs of {reference.name}")
+                         + f" on our model; rank correlation {sm['spearman']:.2f}"})
+    for claim in d["robustness_claims"]:  # the paper's claims, whatever the reference
+        rows.append({"group": "Section 5.1.5 (robustness)" if reference.is_paper else
+                     "the paper's Section 5.1.5 (robustness)", "item": claim["claim"],
+                     "paper": "yes" if reference.is_paper else "claimed by the paper",
+                     "ours": "yes" if claim["holds"] else "no",
                      "difference": claim["evidence"],
                      "verdict": "reproduced" if claim["holds"] else "not", "note": ""})
     return rows
@@ -249,9 +254,11 @@ def group_verdicts(d: dict) -> list[dict]:
         return []
     A, B, C, D = (g.get(k, {}) for k in "ABCD")
     form = d["identification"].get("best_form", "")
-    rows = [{"group": "Identification (the study model)", "item": "A: the 28 targets and "
-             "the Table 7 trend", "paper": "28 of 28", "ours": f"{A.get('n_met')} of "
-             f"{A.get('n_targets')}", "difference": f"worst {A.get('worst')}",
+    n = A.get("n_targets")
+    trend = " and the Table 7 trend" if np.isfinite(A.get("ratio", np.nan)) else ""
+    rows = [{"group": "Identification (the study model)", "item": f"A: the {n} targets{trend}",
+             "paper": f"{n} of {n}", "ours": f"{A.get('n_met')} of {n}",
+             "difference": f"worst {A.get('worst')}",
              "verdict": "reproduced" if A.get("meets") else "not",
              "note": f"form {form}; J {fmt(A.get('J_all'))}"}]
     if B:
@@ -263,9 +270,11 @@ def group_verdicts(d: dict) -> list[dict]:
                              f"{B['n_designs']}", "difference": f"worst {B['worst']}",
                      "verdict": "reproduced" if B.get("meets") else (
                          "partly" if B["n_met"] >= 0.8 * B["n"] else "not"),
-                     "note": "met: at least 47 statements and 11 designs"})
+                     "note": f"met: at least {B.get('need_statements', 47)} statements and "
+                             f"{B.get('need_designs', 11)} designs"})
     if C.get("spearman"):
         rho = C["spearman"]
+        c_lim = C.get("limit", 0.6)
         rows.append({"group": "Identification (the study model)",
                      "item": "C: Table 3 from a reduced LHS, per-column rank correlation",
                      "paper": "1.0 each", "ours": ", ".join(f"{k} {v:+.2f}" for k, v in
@@ -273,8 +282,8 @@ def group_verdicts(d: dict) -> list[dict]:
                      "difference": f"the gains' share of lambda_max {C['gains_lambda']:.1f} % "
                                    "(paper 32.4 %)",
                      "verdict": "reproduced" if C.get("meets") else (
-                         "partly" if sum(v >= 0.6 for v in rho.values()) >= 3 else "not"),
-                     "note": f"{C.get('n')} samples; met: every column at least 0.6"})
+                         "partly" if sum(v >= c_lim for v in rho.values()) >= 3 else "not"),
+                     "note": f"{C.get('n')} samples; met: every column at least {c_lim:g}"})
     if D.get("checks"):
         n = sum(c["met"] for c in D["checks"])
         rows.append({"group": "Identification (the study model)",
@@ -286,7 +295,7 @@ def group_verdicts(d: dict) -> list[dict]:
                      "difference": f"{n} of {len(D['checks'])} statements",
                      "verdict": "reproduced" if D.get("meets") else (
                          "partly" if n >= len(D["checks"]) - 1 else "not"),
-                     "note": "within 2 Hz"})
+                     "note": f"within {D.get('limit_hz', 2.0):g} Hz"})
     return rows
 
 
@@ -381,10 +390,12 @@ def differences(d: dict, reference: Reference = PAPER) -> list[str]:
     out = []
     sm = d["identification"]["study_model"]
     best = d["ranking"].iloc[0]
+    trend = (f"; the Table 7 trend ratio is {fmt(sm['ratio'])} and the rank correlation of "
+             f"the {len(reference.table7)} lambda_max {sm['spearman']:.2f}"
+             if len(reference.table7) >= 2 and np.isfinite(sm.get("ratio", np.nan)) else "")
     out.append(f"Identification: the study's model (form {best['form']}) meets {sm['n_met']} "
-               f"of {sm['n_targets']} published targets (worst {sm['worst']}); the Table 7 "
-               f"trend ratio is {fmt(sm['ratio'])} and the rank correlation of the nine "
-               f"lambda_max {sm['spearman']:.2f}. Its fitted values: {best['values']}"
+               f"of {sm['n_targets']} targets of {reference.name} (worst {sm['worst']})"
+               f"{trend}. Its fitted values: {best['values']}"
                + (f" ({best['at_bound']} on a bound)." if isinstance(best["at_bound"], str)
                   and best["at_bound"] else "."))
     g = sm.get("groups") or {}
@@ -394,7 +405,8 @@ def differences(d: dict, reference: Reference = PAPER) -> list[str]:
                    f"5.1.4; group B): {B['n_met']} of {B['n']} hold, and {B['designs_feasible']}"
                    f" of the {B['n_designs']} published designs are feasible under the "
                    f"paper's constraints against our baseline (worst: {B['worst']}; the "
-                   "issue's bar is 47 and 11)." + _no_hysteresis_note(d["ranking"]))
+                   f"bar is {B.get('need_statements', 47)} and {B.get('need_designs', 11)})."
+                   + _no_hysteresis_note(d["ranking"]))
     if C.get("spearman"):
         worst = min(C["spearman"], key=C["spearman"].get)
         out.append(f"Table 3 on the study model (group C, {C['n']} LHS samples): the gains "
@@ -413,7 +425,7 @@ def differences(d: dict, reference: Reference = PAPER) -> list[str]:
                    f"fixed and the rest refitted): from the fitted {par} = "
                    f"{fmt(first['value'])} down to {fmt(last['value'])}, the targets' J grows "
                    f"from {fmt(first['J_A'])} to "
-                   f"{fmt(last['J_A'])} ({int(last['n_met'])} of 28 met, worst "
+                   f"{fmt(last['J_A'])} ({int(last['n_met'])} of {sm['n_targets']} met, worst "
                    f"{last['worst']}) while the gains' share of lambda_max rises only to "
                    f"{last['gains_lambda']:.1f} %: the paper's Table 2 overshoot needs the "
                    "wind-up that makes lambda_max insensitive to the gains, so groups A and C "
@@ -442,9 +454,10 @@ def differences(d: dict, reference: Reference = PAPER) -> list[str]:
         governed = (f" lambda_max is governed by {top} here ({lam[top]:.0f} % of its "
                     "contributions" + ("; the strut's deflection under the braking force)."
                                        if top == "k_lambda" else ")."))
-    out.append(f"Table 3: our five most influential parameters are {', '.join(s['our_top5'])} "
-               f"({len(s['top5_overlap'])} shared with the paper's; rank correlation of the "
-               f"average column {s['spearman_average']:.2f})." + governed)
+    shared = (f" ({len(s['top5_overlap'])} shared with {reference.name}'s; rank correlation of "
+              f"the average column {s['spearman_average']:.2f})" if s.get("paper_top5") else "")
+    out.append(f"Table 3: our five most influential parameters are {', '.join(s['our_top5'])}"
+               f"{shared}." + governed)
     K_I0 = d["baseline_params"].get("K_I")
     for case, o in d["optima"].items():
         p = reference.optima.get(case)
@@ -464,12 +477,33 @@ def differences(d: dict, reference: Reference = PAPER) -> list[str]:
                        f"({p['variables'].get('K_I')}; baseline {K_I0:g})" + action)
     front = d["front"]
     if len(front):
-        out.append(f"Pareto front: {len(front)} solutions (paper {len(reference.table7)}), x_f "
+        theirs = f" ({reference.name}: {len(reference.table7)})" if reference.table7 else ""
+        out.append(f"Pareto front: {len(front)} solutions{theirs}, x_f "
                    f"{front['x_f'].min():.1f}-{front['x_f'].max():.1f} m, lambda_max "
                    f"{front['lambda_max'].min():.4f}-{front['lambda_max'].max():.4f} rad.")
     for c in d["robustness_claims"]:
         if not c["holds"]:
             out.append(f"Robustness: '{c['claim']}' does not hold here ({c['evidence']}).")
+    return out
+
+
+def case_summaries(optima: dict, baseline: dict) -> list[dict]:
+    """Each optimisation case in words by its own objective (a case may minimise another
+    criterion than lambda_max), with what to check before using it (:func:`optimum_flags`):
+    ``[{"case", "objective", "reduction_pct", "text", "flags"}]``."""
+    out = []
+    for case, o in optima.items():
+        obj = o.objective
+        lam = 100.0 * (o.criteria["lambda_max"] / baseline["lambda_max"] - 1.0)
+        dx = 100.0 * (o.criteria["x_f"] / baseline["x_f"] - 1.0)
+        text = (f"{case} (minimises {obj}): {obj} {fmt(o.criteria[obj])} against the "
+                f"baseline's {fmt(baseline[obj])}, {o.improvement:.1f} % lower"
+                + (f"; lambda_max {lam:+.1f} %" if obj != "lambda_max" else "")
+                + f"; x_f {o.criteria['x_f']:.1f} m ({dx:+.1f} %); "
+                + ("meets its constraints" if o.feasible else "breaks its constraints")
+                + "; at " + ", ".join(f"{k} = {fmt(v)}" for k, v in o.variables.items()) + ".")
+        out.append({"case": case, "objective": obj, "reduction_pct": o.improvement,
+                    "text": text, "flags": o.flags})
     return out
 
 
@@ -676,6 +710,16 @@ def study_summary(d: dict, reference: Reference = PAPER, stage_times=None) -> di
     return out
 
 
+def _residuals_shown(res: pd.DataFrame) -> pd.DataFrame:
+    """The study model's residuals as the report shows them: whether each is within its
+    tolerance beside the run's status (an ``ok`` run can miss its target)."""
+    out = res.drop(columns=[c for c in ("form", "table") if c in res.columns])
+    if "z" in out.columns:
+        out.insert(len(out.columns) - (1 if "status" in out.columns else 0),
+                   "within_tolerance", out["z"].abs() <= 1.0)
+    return out.rename(columns={"status": "run_status"})
+
+
 def build_report(inp: dict, out_path, config: dict, root=".",
                  reference: Reference = PAPER, summary_path=None) -> None:
     """Write the self-contained HTML report.
@@ -696,6 +740,7 @@ def build_report(inp: dict, out_path, config: dict, root=".",
     """
     import jinja2
 
+    from .config import plausibility_warnings
     from .io import write_text
 
     d = _load(inp)
@@ -740,16 +785,25 @@ def build_report(inp: dict, out_path, config: dict, root=".",
             " objective the worst case of lambda_max, feasible only if Eqs. 15-18 hold on "
             "every calibration against its own baseline.</p><p id=\"uncertain-pick\">"
             + html.escape(" ".join(text)) + "</p>") + table(d["uncertain_price"])
+    t2 = d["table2"]
+    if not reference.is_paper:  # the columns say whose numbers they are
+        t2 = t2.rename(columns={"paper_model": reference.name,
+                                "paper_prototype": f"{reference.name}: prototype",
+                                "error_vs_paper_model_pct": f"error vs {reference.name} [%]"})
+        t2 = t2.dropna(axis=1, how="all")
     page = env.get_template("report.html.j2").render(robust_html=robust_html,
+        table2=t2, own_cases=case_summaries(d["optima"], d["baseline"]),
+        results_dir=str(config.get("results_dir", "results")).rstrip("/"),
         uncertain_html=uncertain_html,
-        reference=reference, banner=config_differences(config), verdicts=verdicts(d, reference),
+        reference=reference, banner=config_differences(config),
+        warnings=plausibility_warnings(config), verdicts=verdicts(d, reference),
         tol=TOL, d=d, figs=figs, differences=differences(d, reference), prov=prov,
         ranking=ranking, descriptions=d["ranking"][["form", "description", "values"]],
         ranking_groups=d["ranking"][[c for c in (
             "rank", "form", "groups_met", "n_met", "B_statements", "B_designs_feasible",
             "C_spearman", "C_gains_lambda_pct", "D_frequencies", "D_missed")
             if c in d["ranking"].columns]],
-        study_residuals=d["study_residuals"].drop(columns=["form", "table"]),
+        study_residuals=_residuals_shown(d["study_residuals"]),
         secondary=sec.drop(columns=["two_sided"]) if len(sec) else sec,
         ensemble=pd.DataFrame(d["ensemble"]),
         contributions=_contributions_table(d["contributions_long"], reference),

@@ -372,6 +372,20 @@ def set_threads(n: int | None):
         numba.set_num_threads(max(1, min(int(n), numba.config.NUMBA_NUM_THREADS)))
 
 
+def _log_batch(n: int, t_call: float, t_kernel: float, t_done: float) -> None:
+    """With ``GEARWALK_RUN_LOG`` set to a folder: one line per batch into ``<pid>.tsv`` there
+    (runs, seconds preparing, seconds in the kernel, the script): what ``bench/bench_stages.py``
+    reads to tell a stage's time in the batch kernel from its time around it."""
+    folder = os.environ.get("GEARWALK_RUN_LOG")
+    if not folder:
+        return
+    import sys
+
+    with open(os.path.join(folder, f"{os.getpid()}.tsv"), "a") as f:
+        f.write(f"{n}\t{t_kernel - t_call:.6f}\t{t_done - t_kernel:.6f}\t"
+                f"{os.path.basename(sys.argv[0]) if sys.argv else ''}\n")
+
+
 def simulate_batch(overrides_list, base: dict | None = None, settings: dict | None = None,
                    threads: int | None = None, model: str | None = DEFAULT_SET,
                    with_inputs: bool = True) -> pd.DataFrame:
@@ -401,6 +415,7 @@ def simulate_batch(overrides_list, base: dict | None = None, settings: dict | No
         ``run_time`` (wall time of the run and its criteria on its worker thread [s]). A
         diverged or unfinished run keeps its row.
     """
+    t_call = time.perf_counter()
     overrides_list = list(overrides_list)  # (a generator is read once)
     rows = [resolve({**(base or {}), **o}, model) for o in overrides_list]
     if not rows:
@@ -417,7 +432,9 @@ def simulate_batch(overrides_list, base: dict | None = None, settings: dict | No
     # one record buffer per worker thread, reused from run to run (a fresh multi-MB array
     # per run costs page faults that serialise the threads)
     buffers = np.empty((numba.get_num_threads(), min(n_max, INITIAL_ROWS), N_LEAN))
+    t_kernel = time.perf_counter()
     _batch(P, settings_vector(settings), buffers, crit, status, steps, run_time)
+    _log_batch(len(rows), t_call, t_kernel, time.perf_counter())
     df = pd.DataFrame(crit, columns=list(CRITERIA))
     df["status"] = [STATUS[s] for s in status]
     df["steps"] = steps

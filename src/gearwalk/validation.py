@@ -66,8 +66,24 @@ def run_baseline(model: dict, settings: dict | None = None) -> tuple[SimulationR
     -------
     result : SimulationResult
     baseline : Baseline
+
+    Raises
+    ------
+    ValueError
+        When the baseline does not stop normally: its x_f would become the study's x_f0 (the
+        constraint reference of every stage) while it is not a stopping distance.
     """
     result = simulate(model, model=None)
+    if result.status != "ok":
+        t_end = float(result.to_frame()["t"].iloc[-1])
+        hint = {"t_max": f"it is still rolling at model.t_max = {result.params['t_max']:g} s; "
+                         "allowed: a t_max it stops within",
+                "diverged": "the gear diverged (lambda > 1 rad); allowed: a model whose "
+                            "baseline stops",
+                "no_braking": "it stopped before brake onset (model.t_brake, v_stop)"}
+        raise ValueError(f"model: the baseline ends with status {result.status!r} at t = "
+                         f"{t_end:.2f} s, so its x_f is no stopping distance: "
+                         + hint.get(result.status, "allowed: a model whose baseline stops"))
     return result, Baseline(result.params, result.criteria(settings))
 
 

@@ -6,11 +6,24 @@ from pathlib import Path
 
 from snakemake.utils import min_version, validate
 
-from gearwalk.config import ConfigError, check_config, study_model, without_removed
+from gearwalk.config import (
+    ConfigError,
+    check_config,
+    plausibility_warnings,
+    schema_errors,
+    study_model,
+    without_removed,
+)
 from gearwalk.io import verify_results
 
 min_version("9.0")
 
+# the schema's faults first, each naming its key (validate() alone names only the value)
+_schema_faults = schema_errors(
+    config, Path(workflow.current_basedir) / ".." / "schemas" / "config.schema.yaml"
+)
+if _schema_faults:
+    raise WorkflowError("config error: " + "; ".join(_schema_faults))
 validate(config, "../schemas/config.schema.yaml")
 # a config file merged over config.yaml removes a case or form by setting it to null
 config.update(without_removed(config))
@@ -19,6 +32,9 @@ try:
     check_config(config)
 except ConfigError as exc:
     raise WorkflowError(f"config error: {exc}")
+# legitimate but suspicious values: said here and in the report's banner, not refused
+for _msg in plausibility_warnings(config):
+    print(f"gearwalk: warning: {_msg}", file=sys.stderr)
 
 RESULTS = config.get("results_dir", "results").rstrip("/")
 # a JSON result that was edited, truncated or corrupted is named and deleted here, so that

@@ -6,7 +6,7 @@ import pandas as pd
 
 from gearwalk import simulate, simulate_batch
 from gearwalk.io import read_json, setup_logging, write_csv, write_parquet
-from gearwalk.optimisation import read_optimum
+from gearwalk.optimisation import optimum_flags, read_optimum
 from gearwalk.paper import optimum_table, reference_from_input
 from gearwalk.plotting import fig8
 from gearwalk.validation import read_baseline
@@ -18,6 +18,14 @@ baseline = read_baseline(sm.input.baseline).criteria
 frames = {"baseline": simulate(model, model=None).to_frame()}
 tables = []
 reference = reference_from_input(sm.input.reference)
+
+
+def judged(objective, variables, criteria, bounds):
+    """The case's own objective against the baseline's, the peak slip and the flags."""
+    return {"objective": objective,
+            "objective_reduction_pct": 100.0 * (1.0 - criteria[objective] / baseline[objective]),
+            "sigma_max": criteria["sigma_max"],
+            "flags": "; ".join(optimum_flags(variables, bounds, criteria))}
 
 
 def row(source, variables, criteria, feasible):
@@ -35,17 +43,27 @@ for case, path, ppath in zip(sm.params.cases, sm.input.optima, sm.input.paper):
     t = optimum_table(case, opt.variables, opt.criteria, baseline, reference)
     t["source"] = t["source"].replace({"this model": "this model: our optimiser"})
     t["feasible"] = [None] * (len(t) - 1) + [opt.feasible]
-    extra = []
+    extra, extra_criteria = [], []
     published = reference.optima.get(case)
     if published:  # the paper's design, run on this model
         v = {k: float(x) for k, x in published["variables"].items()}
         c = simulate_batch([{**model, **v}], model=None, with_inputs=False).iloc[0]
         extra.append(row("this model: the paper's design", v, c, None))
+        extra_criteria.append(c)
     for variant, r in read_json(ppath)["variants"].items():
         extra.append(row(f"this model: the paper's optimiser ({variant})", r["variables"],
                          r["criteria"], r["feasible"]))
+        extra_criteria.append(r["criteria"])
     t = pd.concat([t, pd.DataFrame(extra)], ignore_index=True)
     t.insert(0, "case", case)
+    # each design of this model judged by the case's own objective (a case may minimise
+    # another criterion than lambda_max) and flagged when on a bound or locking the wheel
+    crits = [opt.criteria] + [c for c in extra_criteria]
+    for j, k in enumerate(t.index[len(t) - len(crits):]):
+        for key, v in judged(opt.objective, {n: t.at[k, n] for n in opt.variables
+                                             if n in t.columns and pd.notna(t.at[k, n])},
+                             crits[j], opt.bounds).items():
+            t.loc[k, key] = v
     # every design of this model (not the paper's rows) on the wet and icy runways, one
     # batch: what its braking costs there
     ours = ~t["source"].str.startswith(reference.name)

@@ -6,7 +6,7 @@ from gearwalk.paper import reference_from_input
 from gearwalk.pareto import run_nsga2
 from gearwalk.parameters import resolve
 from gearwalk.plotting import robust_figure
-from gearwalk.robust import RobustProblem, on_conditions, picks_table
+from gearwalk.robust import RobustProblem, condition_name, on_conditions, picks_table
 from gearwalk.robustness import pareto_pick
 from gearwalk.validation import read_baseline
 
@@ -22,6 +22,12 @@ base_crit = read_baseline(sm.input.baseline).criteria
 refs = references_from(sm.params.references, base_crit, reference_from_input(sm.input.reference))
 baseline = on_conditions([{}], conditions, sm.params.model, sm.params.criteria, sm.threads,
                          r["t_max"])
+unfinished = [f"{rw}/{v:g}" for rw, v in conditions
+              if baseline[f"status@{condition_name(rw, v)}"].iloc[0] != "ok"]
+if unfinished:  # every design would be infeasible there: an empty front, not a result
+    raise ValueError(f"robust.t_max: value {r['t_max']:g} s; the baseline does not stop on "
+                     f"{', '.join(unfinished)}; allowed: a t_max it stops within on every "
+                     "condition (icy runways take about 25 s)")
 problem = RobustProblem(sm.params.variables, sm.params.model, conditions, nominal, baseline,
                         refs, r["x_f_factor"], settings=sm.params.criteria, threads=sm.threads,
                         t_max=r["t_max"], penalty=sm.params.penalty)

@@ -10,7 +10,7 @@ import pandas as pd
 from ..paper import PAPER, Reference
 from ..sets import ParameterSet
 from .forms import fixed_form
-from .scoring import evaluate_values
+from .scoring import GROUP_LIMITS, evaluate_values
 
 @dataclass
 class Gathered:
@@ -139,17 +139,24 @@ def group_rows(results: list, study: dict | None = None) -> pd.DataFrame:
         if s:
             add("A", "targets within tolerance", s.get("n_met"), s.get("n_targets"),
                 s.get("n_met") == s.get("n_targets"))
+            r_tol = s.get("ratio_tolerance", 0.05)
             add("A", "Table 7 ratio lambda_max(b=17)/lambda_max(b=675)", s.get("ratio"),
-                "0.736 +- 0.05", abs(s.get("z_ratio", np.inf)) <= 1.0)
-            add("A", "Table 7 lambda_max Spearman", s.get("spearman"), ">= 0.9",
-                (s.get("spearman") or -1) >= 0.9)
+                f"{s.get('ratio_paper', 0.736):.3f} +- {r_tol:g}",
+                abs(s.get("z_ratio", np.inf)) <= 1.0)
+            rho_min = s.get("spearman_limit", 0.9)
+            add("A", "Table 7 lambda_max Spearman", s.get("spearman"), f">= {rho_min:g}",
+                (s.get("spearman") or -1) >= rho_min)
         if B:
-            add("B", "statements within tolerance", B["n_met"], f">= 47 of {B['n']}", None)
-            rows[-1]["met"] = B["n_met"] >= min(47, B["n"])
+            need_s = B.get("need_statements", min(GROUP_LIMITS["b_statements"], B["n"]))
+            need_d = B.get("need_designs", min(GROUP_LIMITS["b_designs"], B["n_designs"]))
+            add("B", "statements within tolerance", B["n_met"], f">= {need_s} of {B['n']}",
+                B["n_met"] >= need_s)
             add("B", "published designs feasible", B["designs_feasible"],
-                f">= 11 of {B['n_designs']}", B["designs_feasible"] >= min(11, B["n_designs"]))
+                f">= {need_d} of {B['n_designs']}", B["designs_feasible"] >= need_d)
+        c_lim = C.get("limit", GROUP_LIMITS["c_spearman"])
         for col, rho in (C.get("spearman") or {}).items():
-            add("C", f"Table 3 {col}: Spearman against the paper", rho, ">= 0.6", rho >= 0.6)
+            add("C", f"Table 3 {col}: Spearman against the paper", rho, f">= {c_lim:g}",
+                rho >= c_lim)
         if C:
             add("C", "the gains' share of lambda_max [%] (paper 32.4)", C.get("gains_lambda"),
                 "", True)

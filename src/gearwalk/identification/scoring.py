@@ -56,7 +56,8 @@ def score(res: pd.DataFrame, tolerances=None, subset=None, secondary=None,
         ``ratio`` (Table 7 ``lambda_max`` at b = 17 over b = 675),
         ``z_ratio``, ``spearman`` (Table 7 ``lambda_max`` against the paper's),
         ``spearman_x_f``, ``worst`` (the target with the largest ``|z|``),
-        ``meets`` (every ``|z| <= 1``, ``|z_ratio| <= 1``, Spearman >= the tolerance);
+        ``meets`` (every ``|z| <= 1``, ``|z_ratio| <= 1``, Spearman >= the tolerance),
+        ``ratio_paper``, ``ratio_tolerance`` and ``spearman_limit`` (what ``meets`` used);
         with ``secondary``: ``n_secondary_met``, ``n_secondary``,
         ``secondary_worst``, ``J_secondary`` (mean ``z^2``).
     """
@@ -68,13 +69,14 @@ def score(res: pd.DataFrame, tolerances=None, subset=None, secondary=None,
     xf = t7[t7["quantity"] == "x_f"]
     trend = len(lam) >= 2
     if failed or not trend:
-        ratio = rho = rho_x = np.nan
+        ratio = rho = rho_x = ratio_paper = np.nan
         z_ratio = np.nan
     else:  # Table 7 rows come by decreasing b: ratio = lambda_max(smallest b) / (largest b)
         ours = lam["ours"].to_numpy()
         theirs = lam["paper"].to_numpy()
         ratio = float(ours[-1] / ours[0])
-        z_ratio = (ratio - theirs[-1] / theirs[0]) / tol["ratio"]
+        ratio_paper = float(theirs[-1] / theirs[0])
+        z_ratio = (ratio - ratio_paper) / tol["ratio"]
         rho = float(spearmanr(ours, lam["paper"].to_numpy()).statistic)
         rho_x = float(spearmanr(xf["ours"].to_numpy(), xf["paper"].to_numpy()).statistic)
     if failed:
@@ -95,7 +97,8 @@ def score(res: pd.DataFrame, tolerances=None, subset=None, secondary=None,
     out = {"J": J, "J_all": J_all, "max_abs_z": float(absz.max()),
            "n_met": int(np.sum(absz <= 1.0)), "n_targets": int(len(z)), "ratio": ratio,
            "z_ratio": float(z_ratio), "spearman": rho, "spearman_x_f": rho_x,
-           "worst": worst, "meets": bool(meets)}
+           "worst": worst, "meets": bool(meets), "ratio_paper": ratio_paper,
+           "ratio_tolerance": float(tol["ratio"]), "spearman_limit": float(tol["spearman"])}
     if secondary is not None and len(secondary) == 0:
         out.update({"J_secondary": 0.0, "n_secondary_met": 0, "n_secondary": 0,
                     "secondary_worst": "none (no published statements)"})
@@ -165,7 +168,8 @@ def statements_summary(secondary: pd.DataFrame, limits=None) -> dict:
     """Group B of one parameter set: statements within tolerance, designs feasible.
 
     Returns ``n_met``, ``n``, ``designs_feasible`` (published designs meeting every one of
-    their constraints strictly), ``n_designs``, ``worst`` and ``meets``.
+    their constraints strictly), ``n_designs``, ``worst``, ``meets`` and the counts meeting
+    asks, ``need_statements`` and ``need_designs`` (the limits, capped at what there is).
     """
     lim = {**GROUP_LIMITS, **(limits or {})}
     z = secondary["z"].to_numpy(dtype=float)
@@ -182,7 +186,8 @@ def statements_summary(secondary: pd.DataFrame, limits=None) -> dict:
             "n_designs": int(len(by_design)),
             "worst": (f"{secondary['design'].iloc[j]} {secondary['quantity'].iloc[j]} "
                       f"{secondary['excess_pct'].iloc[j]:+.0f} %") if len(z) else "none",
-            "meets": bool(len(z) and n_met >= need_s and n_feasible >= need_d)}
+            "meets": bool(len(z) and n_met >= need_s and n_feasible >= need_d),
+            "need_statements": int(need_s), "need_designs": int(need_d)}
 
 
 def table3_sample(ranges: dict, n: int, seed: int) -> pd.DataFrame:
@@ -239,7 +244,8 @@ def table3_evidence(model: dict, ranges: dict | None = None, n: int = 120, seed:
     out = {"n": int(len(df)), "n_used": int(res.n_used), "table": ours.round(3).to_dict(),
            "gains_lambda": float(ours.loc[[k for k in ("K_p", "K_I", "K_D") if k in ours.index],
                                           "lambda_max"].sum()),
-           "spearman": {}, "min_spearman": float("nan"), "meets": False}
+           "spearman": {}, "min_spearman": float("nan"), "meets": False,
+           "limit": float(lim["c_spearman"])}
     if reference.table3:
         theirs = reference.table3_frame()
         common = [k for k in theirs.index if k in ours.index]
@@ -283,7 +289,7 @@ def fig6_evidence(series: pd.DataFrame, reference: Reference = PAPER, limits=Non
 
     lim = {**GROUP_LIMITS, **(limits or {})}
     t = series["t"].to_numpy()
-    out = {"windows": [], "checks": [], "meets": False}
+    out = {"windows": [], "checks": [], "meets": False, "limit_hz": float(lim["d_hz"])}
     if not reference.is_paper:
         return out
     ended = []

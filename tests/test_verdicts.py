@@ -1,0 +1,372 @@
+"""What decides the headline results, against answers worked out by hand: the report's
+verdict rules, the identification's group table with configured limits, the robustness
+claims, the Pareto picks, the constraints and the penalty, and the paper's tables as typed
+into ``paper.py`` (checked by the relations the paper's own numbers obey)."""
+
+from dataclasses import replace
+from types import SimpleNamespace
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from gearwalk.identification.ranking import group_rows
+from gearwalk.optimisation import FAILED, constraint_limit, constraint_values, record
+from gearwalk.paper import OPTIMA, REFERENCES, TABLE2, TABLE3, TABLE3_TOP5, TABLE7, PAPER
+from gearwalk.report import TOL, _verdict, group_verdicts, robustness_claims, spread_pick, verdicts
+from gearwalk.robustness import pareto_pick
+
+
+# --- the paper's numbers as typed -----------------------------------------------------------
+
+def test_table3_top5_is_the_five_largest_averages():
+    # (the column sums and the average column: test_sensitivity.test_paper_table3_as_typed)
+    top = sorted(TABLE3, key=lambda k: -TABLE3[k][5])[:5]
+    assert set(top) == set(TABLE3_TOP5) == set(PAPER.table3_top5)
+
+
+def test_optima_improvements_follow_from_their_lambda_max_and_table2():
+    lam0 = TABLE2["lambda_max"]["model"]
+    for case, o in OPTIMA.items():
+        assert o["improvement"] == pytest.approx(100 * (1 - o["lambda_max"] / lam0), abs=0.006), case
+    assert REFERENCES["x_f0"] == TABLE2["x_f"]["model"]
+
+
+def test_table7_is_a_front_ordered_by_decreasing_b():
+    t7 = np.array(TABLE7)
+    assert len(t7) == 9 and np.all(np.diff(t7[:, 3]) < 0)
+    assert np.all(np.diff(t7[:, 4]) < 0) and np.all(np.diff(t7[:, 5]) > 0)  # no row dominated
+
+
+# --- the verdict rules -------------------------------------------------------------------------
+
+@pytest.mark.parametrize("err,expect", [
+    (0.0, "reproduced"), (5.0, "reproduced"), (-5.0, "reproduced"), (5.01, "partly"),
+    (-10.0, "partly"), (10.01, "not"), (-40.0, "not"), (float("nan"), "not"), (None, "not"),
+    (float("inf"), "not")])
+def test_verdict_bands(err, expect):
+    assert _verdict(err, TOL["table2"]) == expect
+
+
+def _groups(B_met=48, designs=10, rho=(0.7, 0.65, 0.61, 0.2, -0.1), d_met=(True, True, False)):
+    cols = ("x_f", "lambda_max", "A_lambda", "A_lambda_hf", "A_Mb_hf")
+    return {"A": {"meets": True, "n_met": 28, "n_targets": 28, "worst": "baseline x_f -4.6 %",
+                  "J_all": 0.133, "ratio": 0.75, "z_ratio": 0.28, "spearman": 0.95,
+                  "ratio_paper": 0.736, "ratio_tolerance": 0.05, "spearman_limit": 0.9},
+            "B": {"n_met": B_met, "n": 50, "designs_feasible": designs, "n_designs": 12,
+                  "worst": "table7_2 x_f +3 %", "meets": B_met >= 47 and designs >= 11,
+                  "need_statements": 47, "need_designs": 11},
+            "C": {"spearman": dict(zip(cols, rho)), "min_spearman": min(rho), "meets": False,
+                  "gains_lambda": 0.48, "n": 120, "limit": 0.6},
+            "D": {"checks": [{"statement": f"s{i}", "ours": 1.0, "met": m}
+                             for i, m in enumerate(d_met)], "meets": all(d_met),
+                  "windows": [], "limit_hz": 2.0}}
+
+
+def _study(groups):
+    return {"identification": {"study_model": {"groups": groups}, "best_form": "torque_lag"}}
+
+
+def test_group_verdicts_rows_in_full():
+    g = _groups()
+    rows = group_verdicts(_study(g))
+    grp = "Identification (the study model)"
+    assert rows[0] == {"group": grp, "item": "A: the 28 targets and the Table 7 trend",
+                       "paper": "28 of 28", "ours": "28 of 28",
+                       "difference": "worst baseline x_f -4.6 %", "verdict": "reproduced",
+                       "note": "form torque_lag; J 0.1330"}
+    assert rows[1] == {"group": grp, "item": "B: the statements of Sections 3.3 and 5.1.4, the "
+                       "designs feasible", "paper": "50 of 50; 12 of 12",
+                       "ours": "48 of 50; 10 of 12", "difference": "worst table7_2 x_f +3 %",
+                       "verdict": "partly", "note": "met: at least 47 statements and 11 designs"}
+    assert rows[2] == {"group": grp, "item": "C: Table 3 from a reduced LHS, per-column rank "
+                       "correlation", "paper": "1.0 each",
+                       "ours": "x_f +0.70, lambda_max +0.65, A_lambda +0.61, A_lambda_hf +0.20, "
+                               "A_Mb_hf -0.10",
+                       "difference": "the gains' share of lambda_max 0.5 % (paper 32.4 %)",
+                       "verdict": "partly", "note": "120 samples; met: every column at least 0.6"}
+    g["D"]["windows"] = [{"window": "1.5-2.5 s", "torque_hz": 8.0, "gear_walk_hz": 2.0},
+                         {"window": "8.0-9.0 s", "ended": True}]
+    assert group_verdicts(_study(g))[3] == {
+        "group": grp, "item": "D: Fig. 6's frequencies of the baseline",
+        "paper": "torque 4 Hz, then 6/11 Hz; gear walk 4 Hz, falling",
+        "ours": "1.5-2.5 s: torque 8 Hz, gear walk 2 Hz", "difference": "2 of 3 statements",
+        "verdict": "partly", "note": "within 2 Hz"}
+    # an own reference of four targets and no Table 7: A counts what there is
+    own = {"A": {**g["A"], "n_targets": 4, "n_met": 3, "ratio": float("nan"), "meets": False}}
+    a = group_verdicts(_study(own))
+    assert len(a) == 1 and a[0]["item"] == "A: the 4 targets" and a[0]["paper"] == "4 of 4"
+    assert a[0]["ours"] == "3 of 4" and a[0]["verdict"] == "not"
+    assert group_verdicts({"identification": {"study_model": {}}}) == []
+
+
+def test_group_verdicts_follow_the_rules_stated_in_their_notes():
+    rows = {r["item"][0]: r for r in group_verdicts(_study(_groups()))}
+    assert rows["A"]["verdict"] == "reproduced"
+    assert rows["B"]["verdict"] == "partly"  # 48 >= 47 statements but 10 < 11 designs
+    assert rows["B"]["ours"] == "48 of 50; 10 of 12"
+    assert rows["C"]["verdict"] == "partly"  # three columns of five at >= 0.6
+    assert rows["D"]["verdict"] == "partly"  # one statement of three missed
+    assert rows["B"]["note"] == "met: at least 47 statements and 11 designs"
+    worse = {r["item"][0]: r for r in group_verdicts(_study(_groups(
+        B_met=39, rho=(0.7, 0.65, 0.59, 0.2, -0.1), d_met=(True, False, False))))}
+    assert [worse[g]["verdict"] for g in "BCD"] == ["not", "not", "not"]  # 39 < 0.8 * 50
+
+
+def test_group_verdicts_and_rows_read_the_configured_limits():
+    g = _groups()
+    g["B"].update(need_statements=40, need_designs=10, meets=True)
+    g["C"]["limit"] = 0.5
+    g["D"]["limit_hz"] = 3.0
+    rows = {r["item"][0]: r for r in group_verdicts(_study(g))}
+    assert rows["B"]["verdict"] == "reproduced"
+    assert rows["B"]["note"] == "met: at least 40 statements and 10 designs"
+    assert rows["C"]["note"] == "120 samples; met: every column at least 0.5"
+    assert rows["D"]["note"] == "within 3 Hz"
+    t = group_rows([], study=g)
+    b = t[t["group"] == "B"].set_index("check")
+    assert b.loc["statements within tolerance", "limit"] == ">= 40 of 50"
+    assert bool(b.loc["published designs feasible", "met"])  # 10 >= 10
+    c = t[(t["group"] == "C") & t["check"].str.startswith("Table 3")]
+    assert list(c["met"]) == [True, True, True, False, False]
+    assert set(c["limit"]) == {">= 0.5"}
+    a = t[t["group"] == "A"].set_index("check")
+    assert a["limit"].iloc[1] == "0.736 +- 0.05" and a["limit"].iloc[2] == ">= 0.9"
+    assert list(a["met"]) == [True, True, True]
+
+
+def _result(**kw):
+    return SimpleNamespace(**kw)
+
+
+def test_verdicts_of_a_hand_made_study():
+    t2 = pd.DataFrame({"quantity": ["x_f", "sigma_max"], "paper_model": [488.4, 0.83],
+                       "this_model": [466.0, 0.83], "error_vs_paper_model_pct": [-4.6, 12.0]})
+    # a front whose lambda_max spans 0.0539-0.0732 exactly and x_f 9 % above the paper's ends
+    front = pd.DataFrame({"lambda_max": [0.0539, 0.0732], "x_f": [1.09 * 456.1, 1.09 * 506.3]})
+    d = {"table2": t2, "sensitivity": {"paper_top5": list(TABLE3_TOP5),
+                                       "our_top5": ["k_lambda", "c_lambda", "K_p", "k_tx", "P_0"],
+                                       "top5_overlap": ["k_lambda", "c_lambda", "K_p"],
+                                       "spearman_average": 0.4},
+         "optima": {"feedback": _result(improvement=1.35 + 6.0, variables={"K_I": 2000.0},
+                                        criteria={"x_f": 470.0})},
+         "paper_optima": {"feedback": {"variants": {"augmented_lagrangian": {
+             "lambda_improvement_pct": 1.35 + 20.0, "variables": {"K_p": 544.0, "K_I": 2236.0},
+             "criteria": {"x_f": 460.0}}}}},
+         "ensemble": [{"conclusion": "table5 design: lambda_max reduction [%]", "paper": 1.35,
+                       "values": "3.35; 4.0", "min": 3.35, "max": 4.0, "n_members": 2},
+                      {"conclusion": "Table 7: lambda_max ratio", "paper": 0.74, "values": "1"}],
+         "front": front,
+         "identification": {"study_model": {"ratio": 0.736 + 0.06, "spearman": 0.9}},
+         "robustness_claims": [{"claim": "c", "holds": False, "evidence": "e"}]}
+    rows = {r["item"]: r for r in verdicts(d)}
+    t2, t7 = "Table 2 (validation)", "Table 7 (Pareto set)"
+    assert list(rows.values()) == [
+        {"group": t2, "item": "x_f", "paper": 488.4, "ours": 466.0, "difference": "-4.6 %",
+         "verdict": "reproduced", "note": "baseline model against the paper's model"},
+        {"group": t2, "item": "sigma_max", "paper": 0.83, "ours": 0.83, "difference": "+12.0 %",
+         "verdict": "not", "note": "baseline model against the paper's model"},
+        {"group": "Table 3 (sensitivity)", "item": "five most influential parameters",
+         "paper": "k_lambda, c_lambda, K_p, K_I, K_D", "ours": "k_lambda, c_lambda, K_p, k_tx, P_0",
+         "difference": "3 of 5 shared; rank correlation 0.40", "verdict": "partly",
+         "note": "average contribution column"},
+        {"group": "Table 5 (optimisation)", "item": "feedback: lambda_max reduction [%]",
+         "paper": 1.35, "ours": pytest.approx(7.35), "difference": "+6.0 pp", "verdict": "partly",
+         "note": "our optimiser (multi-start pattern search, Nelder-Mead): K_I = 2000, x_f "
+                 "470.0 m (paper 456.9 m)"},
+        {"group": "Table 5 (optimisation)",
+         "item": "feedback with the paper's optimiser (augmented lagrangian)", "paper": 1.35,
+         "ours": pytest.approx(21.35), "difference": "+20.0 pp", "verdict": "not",
+         "note": "MATLAB's patternsearch then fminsearch, emulated, from the baseline: K_p 544.0, "
+                 "K_I 2\u202f236; x_f 460.0 m"},
+        {"group": "Tables 4-6 (the paper's designs on our model)",
+         "item": "table5 design: lambda_max reduction [%]", "paper": 1.35, "ours": "3.4-4.0",
+         "difference": "+2.0 pp (best calibration)", "verdict": "reproduced",
+         "note": "range over 2 admissible calibrations"},
+        {"group": t7, "item": "range of lambda_max [rad]", "paper": "0.05390-0.07320",
+         "ours": "0.05390-0.07320", "difference": "ends within 0 %", "verdict": "reproduced",
+         "note": "2 members (paper 9)"},
+        {"group": t7, "item": "range of x_f [m]", "paper": "456.1-506.3", "ours": "497.1-551.9",
+         "difference": "ends within 9 %", "verdict": "reproduced", "note": "2 members (paper 9)"},
+        {"group": t7, "item": "trend: lambda_max(b = 17) / lambda_max(b = 675)",
+         "paper": pytest.approx(0.0539 / 0.0732), "ours": pytest.approx(0.796),
+         "difference": "+0.060", "verdict": "partly",
+         "note": "the paper's nine designs on our model; rank correlation 0.90"},
+        {"group": "Section 5.1.5 (robustness)", "item": "c", "paper": "yes", "ours": "no",
+         "difference": "e", "verdict": "not", "note": ""}]
+    # Table 3: all five shared is reproduced, two is not
+    five = {**d, "sensitivity": {**d["sensitivity"], "top5_overlap": list(TABLE3_TOP5)}}
+    two = {**d, "sensitivity": {**d["sensitivity"], "top5_overlap": ["K_p", "K_I"]}}
+    key = "five most influential parameters"
+    assert {r["item"]: r for r in verdicts(five)}[key]["verdict"] == "reproduced"
+    assert {r["item"]: r for r in verdicts(two)}[key]["verdict"] == "not"
+    # a case the reference has no row for is not in the verdict table (it is reported by its
+    # own objective instead); no Table 7 in the reference: no Table 7 rows
+    extra = {**d, "optima": {**d["optima"], "mine": d["optima"]["feedback"]}}
+    assert not any(r["item"].startswith("mine") for r in verdicts(extra))
+    no7 = [r for r in verdicts(d, replace(PAPER, name="x", table7=[])) if "Table 7" in r["group"]]
+    assert no7 == []
+    # against another reference the same rows say whose numbers they are
+    own = replace(PAPER, name="drop test")
+    rows_own = {r["item"]: r for r in verdicts(d, own)}
+    assert rows_own["x_f"]["note"] == "baseline model against drop test"
+    assert rows_own["range of x_f [m]"]["note"] == "2 members (drop test: 9)"
+    assert rows_own["c"]["paper"] == "claimed by the paper"
+    assert rows_own["c"]["group"] == "the paper's Section 5.1.5 (robustness)"
+    assert rows["x_f"]["verdict"] == "reproduced" and rows["sigma_max"]["verdict"] == "not"
+    assert rows["five most influential parameters"]["verdict"] == "partly"  # 3 of 5
+    fb = rows["feedback: lambda_max reduction [%]"]
+    assert fb["verdict"] == "partly" and fb["difference"] == "+6.0 pp"
+    assert rows["range of lambda_max [rad]"]["verdict"] == "reproduced"
+    assert rows["range of x_f [m]"]["verdict"] == "reproduced"  # 9 % is within 10 %
+    assert rows["range of x_f [m]"]["difference"] == "ends within 9 %"
+    trend = rows["trend: lambda_max(b = 17) / lambda_max(b = 675)"]
+    assert trend["paper"] == pytest.approx(0.0539 / 0.0732)
+    assert trend["verdict"] == "partly"  # 0.06 off: beyond 0.05, within 0.10
+    assert rows["c"]["verdict"] == "not" and rows["c"]["ours"] == "no"
+
+
+# --- the robustness claims, the picks ------------------------------------------------------------
+
+def _grid(xf=(450, 480, 600), lam=(0.07, 0.06, 0.04), lam_sink2=0.075, ts=(9.0, 8.9),
+          status="ok"):
+    rows = [{"design": "d", "runway": rw, "sink_speed": 0.5, "x_f": x, "lambda_max": la,
+             "t_stop": 9.0, "status": "ok"} for rw, x, la in zip(("dry", "wet", "icy"), xf, lam)]
+    rows[0]["t_stop"] = ts[0]
+    rows.append({"design": "d", "runway": "dry", "sink_speed": 2.0, "x_f": 452,
+                 "lambda_max": lam_sink2, "t_stop": ts[1], "status": status})
+    rows.append({"design": "other", "runway": "dry", "sink_speed": 0.5, "x_f": 1.0,
+                 "lambda_max": 9.0, "t_stop": 0.0, "status": "ok"})
+    return pd.DataFrame(rows)
+
+
+def test_robustness_claims_on_a_hand_made_grid():
+    assert robustness_claims(_grid(), "d") == [
+        {"claim": "lower friction, longer taxiing distance (Fig. 9a)", "holds": True,
+         "evidence": "dry 450 m, wet 480 m, icy 600 m"},
+        {"claim": "lower friction, gentler gear walk (Fig. 9c)", "holds": True,
+         "evidence": "dry 0.0700 rad, wet 0.0600 rad, icy 0.0400 rad"},
+        {"claim": "larger sink speed, peak gear walk a little larger (Fig. 10a)", "holds": True,
+         "evidence": "at 0.5, 2 m/s: 0.0700, 0.0750 rad"},
+        {"claim": "larger sink speed, braking time slightly shorter (Fig. 10)", "holds": True,
+         "evidence": "at 0.5, 2 m/s: 9.00, 8.90 s"},
+        {"claim": "stable on every runway and sink speed (all runs stop normally)",
+         "holds": True, "evidence": "5 of 5 runs ok"}]
+    # equal values do not count as "longer" or "gentler"; an equal braking time is "shorter"
+    flat = robustness_claims(_grid(xf=(450, 450, 600), lam=(0.07, 0.07, 0.04), ts=(9.0, 9.0)), "d")
+    assert [c["holds"] for c in flat] == [False, False, True, True, True]
+    # a design on one runway and one sink speed has only the stability claim
+    one = pd.DataFrame([{"design": "d", "runway": "dry", "sink_speed": 0.5, "x_f": 1.0,
+                         "lambda_max": 0.1, "t_stop": 9.0, "status": "ok"}])
+    assert [c["claim"][:6] for c in robustness_claims(one, "d")] == ["stable"]
+    # lambda_max 20 % larger at the larger sink speed is not "a little larger"
+    c = robustness_claims(_grid(lam_sink2=0.084, ts=(9.0, 9.1), status="diverged"), "d")
+    assert [x["holds"] for x in c] == [True, True, False, False, False]
+    assert c[-1]["evidence"] == "4 of 5 runs ok"
+    c = robustness_claims(_grid(xf=(450, 440, 600), lam=(0.07, 0.08, 0.04)), "d")
+    assert [x["holds"] for x in c[:2]] == [False, False]
+    assert c[0]["evidence"] == "dry 450 m, wet 440 m, icy 600 m"
+
+
+def test_pareto_pick_is_the_lowest_lambda_within_the_baseline_distance():
+    front = pd.DataFrame({"K_p": [1.0, 2.0, 3.0, 4.0], "x_f": [450.0, 488.4, 488.5, 520.0],
+                          "lambda_max": [0.07, 0.06, 0.05, 0.04]})
+    assert pareto_pick(front, ["K_p"], 488.4) == {"K_p": 2.0}  # x_f <= x_f0 counts
+    assert pareto_pick(front, ["K_p"], 400.0) is None
+    assert pareto_pick(front.rename(columns={"x_f": "x"}), ["K_p"], 1e9, x_f_col="x") == {"K_p": 4.0}
+
+
+def test_spread_pick_takes_the_members_nearest_even_x_f():
+    front = pd.DataFrame({"x_f": [0.0, 1.0, 2.0, 2.9, 3.1, 4.0, 10.0], "lambda_max": range(7)})
+    picked = spread_pick(front, n=3)["x_f"].tolist()
+    assert picked == [0.0, 4.0, 10.0]  # targets 0, 5, 10: 4 is the nearest to 5
+    assert spread_pick(front.iloc[:2], n=3)["x_f"].tolist() == [0.0, 1.0]
+
+
+# --- constraints and the penalty -----------------------------------------------------------------
+
+REF = {"x_f0": 500.0, "A_lambda_max0": 0.4, "A_Mb_max0": 1000.0, "lambda_max0": 0.08}
+
+
+def test_constraint_values_by_hand():
+    df = pd.DataFrame({"x_f": [550.0, 400.0], "A_lambda": [0.3, 0.1], "A_lambda_hf": [0.02, 0.04],
+                       "A_Mb_hf": [100.0, 50.0], "status": ["ok", "diverged"]})
+    G = constraint_values(df, REF)
+    # 550/500 - 1; 0.3/(0.5*0.4) - 1; 0.02/(0.1*0.4) - 1; 100/(0.1*1000) - 1
+    assert G[0] == pytest.approx([0.1, 0.5, -0.5, 0.0])
+    assert np.all(np.isinf(G[1]))
+    assert constraint_limit({"criterion": "x_f", "max": 470.0}, REF) == 470.0  # absolute limit
+
+
+def test_record_penalises_only_the_violations_and_fails_the_infinite():
+    prob = SimpleNamespace(names=["K_p"], penalty=10.0, records=[],
+                           constraint_names=["g_x_f", "g_A_lambda"])
+    G = np.array([[-0.1, 0.2], [0.05, 0.0], [-1.0, -1.0], [np.inf, np.inf]])
+    rec = record(prob, np.array([[1.0], [2.0], [3.0], [4.0]]), pd.DataFrame({"lambda_max": [0] * 4}),
+                 G, np.array([0.9, 1.0, 0.8, 0.7]), "test")
+    assert rec["penalised"].tolist() == pytest.approx([0.9 + 2.0, 1.0 + 0.5, 0.8, FAILED])
+    assert rec["feasible"].tolist() == [False, False, True, False]
+    assert rec["evaluation"].tolist() == [0, 1, 2, 3]
+    assert rec["K_p"].tolist() == [1.0, 2.0, 3.0, 4.0] and set(rec["stage"]) == {"test"}
+    assert rec["g_x_f"].tolist() == [-0.1, 0.05, -1.0, np.inf]
+    assert rec["g_A_lambda"].tolist() == [0.2, 0.0, -1.0, np.inf]
+    assert list(rec.columns) == ["K_p", "lambda_max", "g_x_f", "g_A_lambda", "feasible",
+                                 "penalised", "stage", "evaluation"]  # no status unless given
+    st = record(prob, np.array([[1.0]]), pd.DataFrame({"lambda_max": [0]}), np.array([[0.0, 0.0]]),
+                np.array([1.0]), "s2", status=np.array(["failed"]))
+    assert st["status"].tolist() == ["failed"] and st["stage"].tolist() == ["s2"]
+    prob.records.pop()
+    again = record(prob, np.array([[5.0]]), pd.DataFrame({"lambda_max": [0]}), np.array([[0.0, 0.0]]),
+                   np.array([1.0]), "test")  # g = 0 is on the limit: feasible
+    assert again["feasible"].tolist() == [True] and again["evaluation"].tolist() == [4]
+
+
+def test_group_rows_in_full():
+    g = _groups()
+    form = {"form": "f1", "score": g["A"], "groups": {k: v for k, v in g.items() if k != "A"}}
+    t = group_rows([form])
+    expect = [
+        ("A", "targets within tolerance", 28, 28, True),
+        ("A", "Table 7 ratio lambda_max(b=17)/lambda_max(b=675)", 0.75, "0.736 +- 0.05", True),
+        ("A", "Table 7 lambda_max Spearman", 0.95, ">= 0.9", True),
+        ("B", "statements within tolerance", 48, ">= 47 of 50", True),
+        ("B", "published designs feasible", 10, ">= 11 of 12", False),
+        ("C", "Table 3 x_f: Spearman against the paper", 0.7, ">= 0.6", True),
+        ("C", "Table 3 lambda_max: Spearman against the paper", 0.65, ">= 0.6", True),
+        ("C", "Table 3 A_lambda: Spearman against the paper", 0.61, ">= 0.6", True),
+        ("C", "Table 3 A_lambda_hf: Spearman against the paper", 0.2, ">= 0.6", False),
+        ("C", "Table 3 A_Mb_hf: Spearman against the paper", -0.1, ">= 0.6", False),
+        ("C", "the gains' share of lambda_max [%] (paper 32.4)", 0.48, "", True),
+        ("D", "s0", 1.0, "", True), ("D", "s1", 1.0, "", True), ("D", "s2", 1.0, "", False)]
+    assert list(t.columns) == ["form", "group", "check", "ours", "limit", "met"]
+    assert set(t["form"]) == {"f1"}
+    assert [tuple(r) for r in t[["group", "check", "ours", "limit", "met"]].itertuples(
+        index=False)] == expect
+    # on the limits exactly: |z_ratio| = 1 and a Spearman of 0.9 are met
+    on = {**g["A"], "z_ratio": -1.0, "spearman": 0.9}
+    a = group_rows([{"form": "f", "score": on, "groups": {}}])
+    assert list(a["met"]) == [True, True, True]
+    off = {**g["A"], "z_ratio": 1.01, "spearman": None, "n_met": 27}
+    assert list(group_rows([{"form": "f", "score": off}])["met"]) == [False, False, False]
+    # the study model comes last, under its own name
+    both = group_rows([form], study=g)
+    assert list(both["form"].unique()) == ["f1", "study model"] and len(both) == 28
+
+
+def test_references_from_self_and_paper_by_hand():
+    from gearwalk.optimisation import references_from
+
+    base = {"x_f": 465.8, "lambda_max": 0.0716, "A_lambda_max": 0.0202, "A_Mb_max": 5908.0,
+            "status": "ok", "steps": 13207}
+    own = references_from("self", base)
+    assert own == {"x_f0": 465.8, "lambda_max0": 0.0716, "A_lambda_max0": 0.0202,
+                   "A_Mb_max0": 5908.0, "source": "self"}
+    paper = references_from("paper", base)
+    assert paper == {"x_f0": 488.4, "lambda_max0": 0.0716, "A_lambda_max0": 0.023,
+                     "A_Mb_max0": 6600.0, "source": "paper"}
+    mine = replace(PAPER, references={"x_f0": 430.0})
+    assert references_from("paper", base, mine)["x_f0"] == 430.0
+    with pytest.raises(ValueError) as exc:
+        references_from("mine", base)
+    assert str(exc.value) == ("optimisation setting 'references': value 'mine' is not allowed; "
+                              "allowed: 'self', 'paper'")
