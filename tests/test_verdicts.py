@@ -370,3 +370,19 @@ def test_references_from_self_and_paper_by_hand():
         references_from("mine", base)
     assert str(exc.value) == ("optimisation setting 'references': value 'mine' is not allowed; "
                               "allowed: 'self', 'paper'")
+
+
+def test_tables_4_to_7_share_one_sign_convention_for_x_f():
+    from gearwalk.paper import optimum_table, table7
+
+    base = {"x_f": 500.0, "lambda_max": 0.08}
+    front = pd.DataFrame({"K_p": [1.0], "K_I": [1.0], "K_D": [1.0], "b": [10.0],
+                          "lambda_max": [0.06], "x_f": [550.0]})
+    t7 = table7(front, base)
+    ours = t7[t7["source"] == "this model"].iloc[0]
+    assert ours["x_f_change_pct"] == pytest.approx(10.0)  # longer stop: positive
+    assert ours["lambda_improvement_pct"] == pytest.approx(25.0)  # gentler: positive
+    paper = t7[t7["source"] == "paper"].iloc[0]  # b = 675: 456.1 m against 488.4 m
+    assert paper["x_f_change_pct"] == pytest.approx(100 * (456.1 / 488.4 - 1))
+    t4 = optimum_table("feedback", {"K_p": 1.0}, {"x_f": 550.0, "lambda_max": 0.06}, base)
+    assert t4["x_f_change_pct"].iloc[-1] == pytest.approx(10.0)

@@ -239,8 +239,9 @@ def optimum_table(case: str, variables: dict, criteria: dict, baseline: dict,
 def table7(front: pd.DataFrame, baseline: dict, reference: Reference = PAPER) -> pd.DataFrame:
     """Table 7 layout: the paper's Pareto set and ours, % changes against each baseline.
 
-    ``lambda_improvement_pct`` and ``x_f_improvement_pct`` are reductions (positive:
-    better than the baseline), as the paper's brackets.
+    ``lambda_improvement_pct`` is a reduction (positive: a gentler gear walk than the
+    baseline's); ``x_f_change_pct`` a change (positive: a longer stop), the sign convention of
+    Tables 4-6 (:func:`optimum_table`).
     """
     rows = []
     t2 = reference.table2
@@ -248,10 +249,10 @@ def table7(front: pd.DataFrame, baseline: dict, reference: Reference = PAPER) ->
         rows.append({"source": "paper" if reference.is_paper else reference.name,
                      "K_p": K_p, "K_I": K_I, "K_D": K_D, "b": b, "lambda_max": lam,
                      "lambda_improvement_pct": 100.0 * (1 - lam / t2["lambda_max"]["model"]),
-                     "x_f": xf, "x_f_improvement_pct": 100.0 * (1 - xf / t2["x_f"]["model"])})
+                     "x_f": xf, "x_f_change_pct": 100.0 * (xf / t2["x_f"]["model"] - 1)})
     for r in front.sort_values("lambda_max", ascending=False).itertuples():
         rows.append({"source": "this model", "K_p": r.K_p, "K_I": r.K_I, "K_D": r.K_D, "b": r.b,
                      "lambda_max": r.lambda_max,
                      "lambda_improvement_pct": 100.0 * (1 - r.lambda_max / baseline["lambda_max"]),
-                     "x_f": r.x_f, "x_f_improvement_pct": 100.0 * (1 - r.x_f / baseline["x_f"])})
+                     "x_f": r.x_f, "x_f_change_pct": 100.0 * (r.x_f / baseline["x_f"] - 1)})
     return pd.DataFrame(rows)
