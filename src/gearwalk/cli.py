@@ -158,10 +158,8 @@ def _cmd_simulate(args) -> int:
 
 def _title(overrides: dict, model: str) -> str:
     """A plot title that says what the run is: its parameters that differ from the set's."""
-    from .parameters import resolve as _resolve
-
-    base = _resolve({}, model)
-    diff = {k: v for k, v in _resolve(overrides, model).items() if base.get(k) != v}
+    base = resolve({}, model)
+    diff = {k: v for k, v in resolve(overrides, model).items() if base.get(k) != v}
     if not diff:
         return f"{model} (the parameter set as it is)"
     shown = ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}"

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .identification.scoring import GROUP_LIMITS
 from .paper import PAPER, Reference
 
 __all__ = ["build_report", "verdicts", "fmt", "config_differences", "spread_pick"]
@@ -270,11 +271,13 @@ def group_verdicts(d: dict) -> list[dict]:
                              f"{B['n_designs']}", "difference": f"worst {B['worst']}",
                      "verdict": "reproduced" if B.get("meets") else (
                          "partly" if B["n_met"] >= 0.8 * B["n"] else "not"),
-                     "note": f"met: at least {B.get('need_statements', 47)} statements and "
-                             f"{B.get('need_designs', 11)} designs"})
+                     "note": f"met: at least "
+                             f"{B.get('need_statements', GROUP_LIMITS['b_statements'])} "
+                             f"statements and {B.get('need_designs', GROUP_LIMITS['b_designs'])}"
+                             " designs"})
     if C.get("spearman"):
         rho = C["spearman"]
-        c_lim = C.get("limit", 0.6)
+        c_lim = C.get("limit", GROUP_LIMITS["c_spearman"])
         rows.append({"group": "Identification (the study model)",
                      "item": "C: Table 3 from a reduced LHS, per-column rank correlation",
                      "paper": "1.0 each", "ours": ", ".join(f"{k} {v:+.2f}" for k, v in
@@ -295,7 +298,7 @@ def group_verdicts(d: dict) -> list[dict]:
                      "difference": f"{n} of {len(D['checks'])} statements",
                      "verdict": "reproduced" if D.get("meets") else (
                          "partly" if n >= len(D["checks"]) - 1 else "not"),
-                     "note": f"within {D.get('limit_hz', 2.0):g} Hz"})
+                     "note": f"within {D.get('limit_hz', GROUP_LIMITS['d_hz']):g} Hz"})
     return rows
 
 
@@ -405,7 +408,8 @@ def differences(d: dict, reference: Reference = PAPER) -> list[str]:
                    f"5.1.4; group B): {B['n_met']} of {B['n']} hold, and {B['designs_feasible']}"
                    f" of the {B['n_designs']} published designs are feasible under the "
                    f"paper's constraints against our baseline (worst: {B['worst']}; the "
-                   f"bar is {B.get('need_statements', 47)} and {B.get('need_designs', 11)})."
+                   f"bar is {B.get('need_statements', GROUP_LIMITS['b_statements'])} and "
+                   f"{B.get('need_designs', GROUP_LIMITS['b_designs'])})."
                    + _no_hysteresis_note(d["ranking"]))
     if C.get("spearman"):
         worst = min(C["spearman"], key=C["spearman"].get)

@@ -58,7 +58,7 @@ for case, path, ppath in zip(sm.params.cases, sm.input.optima, sm.input.paper):
     t.insert(0, "case", case)
     # each design of this model judged by the case's own objective (a case may minimise
     # another criterion than lambda_max) and flagged when on a bound or locking the wheel
-    crits = [opt.criteria] + [c for c in extra_criteria]
+    crits = [opt.criteria, *extra_criteria]
     for j, k in enumerate(t.index[len(t) - len(crits):]):
         for key, v in judged(opt.objective, {n: t.at[k, n] for n in opt.variables
                                              if n in t.columns and pd.notna(t.at[k, n])},
