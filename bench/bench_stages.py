@@ -13,7 +13,9 @@ batch throughput of DOE-like runs just before and just after; and prints per sta
   kernel's own runs/s is printed beside it: a stage whose kernel rate is low runs costlier
   landings, one whose kernel share is low loses its time around the kernel. Jobs that run
   side by side on one thread each (the DOE and GSA chunks) show half the 2-thread rate at
-  full use.
+  full use, and the study's jobs that come in sets (identification forms, optimisation cases)
+  run two side by side on half the cores each. A run taken from the memo (a parameter set
+  simulated before by the same job) is not counted as a run.
 
     .venv/bin/python bench/bench_stages.py                 # the paper study, ~8 min on 2 cores
     .venv/bin/python bench/bench_stages.py --configfile config/test.yaml   # the small one
@@ -50,11 +52,11 @@ def batch_rate(n=400, reps=3) -> float:
     rng = np.random.default_rng(0)
     sets = [{"K_p": float(rng.uniform(10, 2000)), "K_I": float(rng.uniform(0, 3000)),
              "K_D": float(rng.uniform(0, 30))} for _ in range(n)]
-    gw.simulate_batch(sets[:4], base=model)
+    gw.simulate_batch(sets[:4], base=model, memo=False)
     rates = []
     for _ in range(reps):
         t = time.perf_counter()
-        gw.simulate_batch(sets, base=model, with_inputs=False)
+        gw.simulate_batch(sets, base=model, with_inputs=False, memo=False)
         rates.append(n / (time.perf_counter() - t))
     return statistics.median(rates)
 
@@ -109,28 +111,38 @@ def main(argv=None) -> int:
         st = stage_of(f.name)
         jobs[st]["jobs"] += 1
         jobs[st]["s"] += float(row["s"])
-    runs = defaultdict(lambda: {"runs": 0, "prep": 0.0, "kernel": 0.0, "batches": 0})
+    runs = defaultdict(lambda: {"runs": 0, "asked": 0, "prep": 0.0, "kernel": 0.0,
+                                "batches": 0})
     for f in logs.glob("*.tsv"):
         for line in f.read_text().splitlines():
-            n, prep, kern, script = (line.split("\t") + [""])[:4]
+            n, prep, kern, script, asked = (line.split("\t") + ["", ""])[:5]
             st = script_stage(script)
             runs[st]["runs"] += int(n)
+            runs[st]["asked"] += int(asked or n)
             runs[st]["prep"] += float(prep)
             runs[st]["kernel"] += float(kern)
             runs[st]["batches"] += 1
     print(f"cold snakemake all: {wall:.0f} s wall, {sum(j['s'] for j in jobs.values()):.0f} s "
           f"of job time; batch throughput {before:.0f} before, {after:.0f} after "
           f"(mean {rate:.0f} runs/s, 2 threads)\n")
-    print(f"| stage | jobs | runs | job time [s] | runs/s | of the batch's {rate:.0f} | "
-          "kernel share of the job | kernel runs/s | runs per batch |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print(f"| stage | jobs | runs | from the memo | job time [s] | runs/s | of the batch's "
+          f"{rate:.0f} | kernel share of the job | kernel runs/s | runs per batch |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    empty = {"runs": 0, "asked": 0, "prep": 0.0, "kernel": 0.0, "batches": 0}
     for st in sorted(jobs, key=lambda k: -jobs[k]["s"]):
-        j, u = jobs[st], runs.get(st, {"runs": 0, "prep": 0.0, "kernel": 0.0, "batches": 0})
+        j, u = jobs[st], runs.get(st, empty)
+        # runs simulated (a run served by the memo is not counted: no inflated rate)
         rps = u["runs"] / j["s"] if j["s"] else float("nan")
         krps = u["runs"] / u["kernel"] if u["kernel"] else float("nan")
         per = u["runs"] / u["batches"] if u["batches"] else float("nan")
-        print(f"| {st} | {j['jobs']} | {u['runs']} | {j['s']:.1f} | {rps:.0f} | "
-              f"{rps / rate:.2f} | {u['kernel'] / j['s']:.2f} | {krps:.0f} | {per:.0f} |")
+        print(f"| {st} | {j['jobs']} | {u['runs']} | {u['asked'] - u['runs']} | {j['s']:.1f} | "
+              f"{rps:.0f} | {rps / rate:.2f} | {u['kernel'] / j['s']:.2f} | {krps:.0f} | "
+              f"{per:.0f} |")
+    # jobs that run side by side (two identification forms, DOE chunks) on a thread each
+    # show about half the rate at full use: the wall time is the measure that counts
+    tot_runs = sum(u["runs"] for u in runs.values())
+    print(f"\nruns simulated {tot_runs}, asked for {sum(u['asked'] for u in runs.values())}; "
+          f"at the batch throughput alone they take {tot_runs / rate:.0f} s")
     if not a.keep and out != "results":
         shutil.rmtree(ROOT / out, ignore_errors=True)
     shutil.rmtree(logs, ignore_errors=True)

@@ -3,6 +3,7 @@
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 import yaml
 
@@ -166,12 +167,52 @@ def test_batch_equals_single_runs_and_is_deterministic():
     sets = [{}, {"K_p": 500.0}, {"b": 64.0, "K_p": 1056.0, "K_I": 2117.0, "K_D": 6.0},
             {"runway": "wet", "sink_speed": 2.0}]
     batch = gw.simulate_batch(sets)
-    again = gw.simulate_batch(sets, threads=1)
+    again = gw.simulate_batch(sets, threads=1, memo=False)  # simulated again, on one thread
     for i, s in enumerate(sets):
         single = gw.criteria(gw.simulate(s))
         for k in ("x_f", "lambda_max", "A_lambda", "A_Mb_hf", "sigma_max"):
             assert batch[k].iloc[i] == single[k]
             assert again[k].iloc[i] == single[k]
+
+
+def test_memo_serves_repeated_sets_with_the_simulated_criteria(tmp_path, monkeypatch):
+    # a set asked for twice in a batch, or again in a later batch, is simulated once: the
+    # memo's rows equal a fresh simulation's, and only the simulated runs count as run
+    from gearwalk import simulation
+
+    monkeypatch.setattr(simulation, "_MEMO", {})
+    monkeypatch.setenv("GEARWALK_RUN_LOG", str(tmp_path))
+    a, b = {"K_p": 640.0}, {"K_p": 910.0, "K_I": 20.0}
+    first = gw.simulate_batch([a, b, a], with_inputs=False)
+    second = gw.simulate_batch([b, {"K_p": 300.0}], with_inputs=False)
+    fresh = gw.simulate_batch([a, b, a, b, {"K_p": 300.0}], with_inputs=False, memo=False)
+    both = pd.concat([first, second], ignore_index=True)
+    assert both.drop(columns="run_time").equals(fresh.drop(columns="run_time"))
+    assert list(both["run_time"] > 0) == [True, True, False, False, True]
+    assert first.loc[0, "x_f"] != first.loc[1, "x_f"]  # the sets differ, so do their rows
+    lines = [ln.split("\t") for ln in next(tmp_path.glob("*.tsv")).read_text().splitlines()]
+    assert [(int(ln[0]), int(ln[4])) for ln in lines] == [(2, 3), (1, 2), (5, 5)]
+    # other criteria settings are another key
+    other = gw.simulate_batch([a], with_inputs=False, settings={"window": 256, "overlap": 128})
+    assert other.loc[0, "run_time"] > 0
+
+
+def test_legend_cover_counts_the_points_under_a_legend():
+    import matplotlib.pyplot as plt
+
+    from gearwalk.plotting import legend_cover
+
+    x = np.linspace(0.0, 1.0, 2001)
+    fig, ax = plt.subplots()
+    for level in np.linspace(0.05, 0.95, 19):  # the axes filled with lines
+        ax.plot(x, np.full_like(x, level), color="0.5")
+    ax.plot(x, x, label="diagonal")
+    ax.legend(loc="center", fontsize=30)  # a large legend in the middle hides data
+    hidden = legend_cover(fig)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0))  # beside the axes: hides none
+    beside = legend_cover(fig)
+    plt.close(fig)
+    assert 0.02 < hidden < 0.5 and beside == 0.0
 
 
 def test_consistent_kinetic_energy_option_changes_the_dynamics():

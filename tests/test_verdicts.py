@@ -386,3 +386,15 @@ def test_tables_4_to_7_share_one_sign_convention_for_x_f():
     assert paper["x_f_change_pct"] == pytest.approx(100 * (456.1 / 488.4 - 1))
     t4 = optimum_table("feedback", {"K_p": 1.0}, {"x_f": 550.0, "lambda_max": 0.06}, base)
     assert t4["x_f_change_pct"].iloc[-1] == pytest.approx(10.0)
+
+
+def test_elapsed_is_the_span_of_one_run_of_the_jobs():
+    from gearwalk.report import elapsed
+
+    # two jobs side by side, then a third: from the first start to the last end
+    assert elapsed([(0.0, 10.0), (2.0, 12.0), (12.5, 20.0)]) == 20.0
+    # a job made by an earlier run (a gap far beyond the jobs' own times): no single run
+    assert elapsed([(0.0, 10.0), (500.0, 510.0)]) is None
+    # gaps of up to 2 s per job are the scheduler's
+    assert elapsed([(0.0, 10.0), (13.0, 20.0)]) == 20.0
+    assert elapsed([]) is None

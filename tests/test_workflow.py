@@ -18,6 +18,9 @@ from gearwalk.paper import TABLE7
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
+# with pytest-xdist (the README's test command: -n auto --dist loadgroup) the tests of the one
+# small study run on one worker, which runs the study once; the other tests spread over the rest
+pytestmark = pytest.mark.xdist_group("small_study")
 
 
 def smk(workdir, *args, check=True):
@@ -256,10 +259,14 @@ def test_report_names_every_table_and_figure(study):
     shown = re.sub(r"data:image/png;base64,[A-Za-z0-9+/=]+", "", text)
     shown = shown.split("<details><summary>Configuration")[0]
     assert not re.search(r"\de[+-]0\d", shown)  # readable numbers, no 2.51e+04
-    # every figure has its SVG beside the PNG
+    # every figure has its SVG beside the PNG, and no legend hides the data: a legend covers
+    # at most 5 % of the points of an axes (plotting.legend_cover, written into each PNG)
+    from PIL import Image
+
     for f in (study / "results_test").rglob("*.png"):
         if "screenshot" not in f.name:
             assert f.with_suffix(".svg").exists(), f
+            assert float(Image.open(f).text["legend_cover"]) <= 0.05, f
 
 
 def test_report_renders_in_a_real_browser(study):
@@ -288,6 +295,33 @@ def test_report_renders_in_a_real_browser(study):
     # HTML built in Python (the robust and uncertain paragraphs) is shown as HTML, not as text
     for tag in ("&lt;p&gt;", "&lt;ul&gt;", "&lt;li&gt;", "&lt;table"):
         assert tag not in dom, tag
+    # laid out in a 1400 px window, the page does not scroll sideways: nothing is wider than
+    # the window but the wide numeric tables in their own scroll boxes, and the
+    # identification's ranking (in words) fits (it was 2800 px wide once); measured by a
+    # script in a copy of the page
+    probe = study / "results_test" / "report" / "layout_probe.html"
+    probe.write_text((study / "results_test" / "report" / "report.html").read_text().replace(
+        "</body>", "<script>window.addEventListener('load', () => { const w = [];"
+        " document.querySelectorAll('table, img, p, ul, svg, pre').forEach(e => {"
+        " let boxed = false; for (let q = e.parentElement; q; q = q.parentElement)"
+        " { if (getComputedStyle(q).overflowX == 'auto') boxed = true; }"
+        " const r = e.getBoundingClientRect(); if (r.right > 1400.5 && !boxed) w.push("
+        " (e.id || e.tagName) + ':' + Math.round(r.right)); });"
+        " const k = document.getElementById('ranking');"
+        " document.body.dataset.ranking = k ? Math.round(k.getBoundingClientRect().right) : -1;"
+        " document.body.dataset.wide = JSON.stringify(w);"
+        " document.body.dataset.scroll = document.documentElement.scrollWidth; });"
+        "</script></body>"))
+    laid = subprocess.run([chromium, *flags, "--window-size=1400,1600",
+                           "--virtual-time-budget=5000", "--dump-dom", probe.as_uri()],
+                          capture_output=True, text=True, timeout=120).stdout
+    probe.unlink()
+    m = re.search(r'data-wide="([^"]*)"', laid)
+    assert m, "the layout probe did not run"
+    assert json.loads(m.group(1).replace("&quot;", '"')) == []
+    assert int(re.search(r'data-scroll="(\d+)"', laid).group(1)) <= 1400
+    assert 0 < int(re.search(r'data-ranking="(-?\d+)"', laid).group(1)) <= 1400
+    assert "<th>A: targets met</th>" in dom  # the ranking's columns in words
     # of the test study, into its own folder (never the paper study's results/)
     shot = ROOT / "results_test" / "report" / "browser_test_screenshot.png"
     shot.parent.mkdir(parents=True, exist_ok=True)
@@ -353,6 +387,7 @@ def test_corrupt_doe_chunk_is_named_deleted_and_regenerated(study):
     assert planned(study) == {}
 
 
+@pytest.mark.xdist_group("own_study")  # a study of its own: beside the small study's worker
 def test_study_your_own_aircraft_end_to_end(tmp_path):
     # the README's "Study your own aircraft" walk-through: a made-up parameter file, the
     # user's own reference data, a custom case (minimise A_lambda over K_p, K_D with
@@ -430,7 +465,7 @@ def test_readme_commands_run_as_written(study):
     # call runs as written there
     cmds = _readme_commands()
     assert any(c.startswith("snakemake") for c in cmds) and any("gearwalk simulate" in c for c in cmds)
-    ran = []
+    jobs = []
     for c in cmds:
         if c in NOT_RUN or c.startswith("python -m gearwalk adopt-set"):
             continue  # adopt-set writes into the package: the own-aircraft test covers its input
@@ -450,10 +485,24 @@ def test_readme_commands_run_as_written(study):
                 cmd = cmd[:-1]
         else:
             cmd = [sys.executable, *args[1:]]
-        r = subprocess.run(cmd, capture_output=True, text=True, timeout=600,
-                           cwd=ROOT if "--profile" in args else study)
-        assert r.returncode == 0, f"{c}\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}"
-        ran.append(c)
+        jobs.append((c, cmd, ROOT if "--profile" in args else study))
+
+    def run_one(job):
+        c, cmd, cwd = job
+        return c, subprocess.run(cmd, capture_output=True, text=True, timeout=600, cwd=cwd)
+
+    # side by side (dry runs and single simulations that write files of their own): each is
+    # mostly a Python start-up, and one at a time they took a minute
+    from concurrent.futures import ThreadPoolExecutor
+
+    ran = []
+    # the commands that read another's output (inspect run.parquet, compare base run) after
+    reads = [j for j in jobs if " inspect " in j[0] or " compare " in j[0]]
+    with ThreadPoolExecutor(max_workers=3) as pool:
+        for phase in ([j for j in jobs if j not in reads], reads):
+            for c, r in pool.map(run_one, phase):
+                assert r.returncode == 0, f"{c}\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}"
+                ran.append(c)
     assert len(ran) >= 15, ran
     # forcing a stage by the README's command plans that stage (the alias alone would not)
     plan = planned(study, "-f", "results_test/optimisation/feedback/optimum.json")

@@ -47,7 +47,7 @@ log = logging.getLogger(__name__)
 
 __all__ = ["Problem", "references_from", "evaluate", "pattern_search", "optimise",
            "OptimisationResult", "read_optimum", "CONSTRAINTS", "PAPER_CONSTRAINTS",
-           "start_values", "problem_from_case", "constraint_limit", "record", "optimum_flags"]
+           "pattern_searches", "start_values", "problem_from_case", "constraint_limit", "record", "optimum_flags"]
 
 # Eqs. 15-18: criterion <= max * (the baseline's value of `of`)
 PAPER_CONSTRAINTS = (
@@ -179,9 +179,10 @@ def constraint_limit(c: dict, ref: dict) -> float:
 
 def constraint_values(df: pd.DataFrame, ref: dict, constraints=PAPER_CONSTRAINTS) -> np.ndarray:
     """Normalised constraints ``g = value / limit - 1`` (n x m); ``+inf`` for failed runs."""
-    G = np.column_stack([df[c["criterion"]] / constraint_limit(c, ref) - 1.0
-                         for c in constraints])
-    G[(df["status"] != "ok").to_numpy()] = np.inf
+    G = np.empty((len(df), len(constraints)))
+    for i, c in enumerate(constraints):
+        G[:, i] = df[c["criterion"]].to_numpy(dtype=float) / constraint_limit(c, ref) - 1.0
+    G[df["status"].to_numpy() != "ok"] = np.inf
     return G
 
 
@@ -209,15 +210,19 @@ def record(problem, X, table: pd.DataFrame, G: np.ndarray, objective: np.ndarray
     viol = np.maximum(G, 0.0).sum(axis=1)
     F = objective + problem.penalty * viol
     F[~np.isfinite(F)] = FAILED
-    rec = pd.concat([pd.DataFrame(X, columns=problem.names), table], axis=1)
+    n = len(table)
+    # one constructor call (column by column insertion was a third of a small batch's time)
+    cols = {name: X[:, i] for i, name in enumerate(problem.names)}
+    cols.update({c: table[c].to_numpy() for c in table.columns})
     for i, c in enumerate(problem.constraint_names):
-        rec[c] = G[:, i]
-    rec["feasible"] = np.all(G <= 0.0, axis=1)
+        cols[c] = G[:, i]
+    cols["feasible"] = np.all(G <= 0.0, axis=1)
     if status is not None:
-        rec["status"] = status
-    rec["penalised"] = F
-    rec["stage"] = stage
-    rec["evaluation"] = np.arange(len(rec)) + sum(len(r) for r in problem.records)
+        cols["status"] = np.asarray(status)
+    cols["penalised"] = F
+    cols["stage"] = np.full(n, stage, dtype=object)
+    cols["evaluation"] = np.arange(n) + sum(len(r) for r in problem.records)
+    rec = pd.DataFrame(cols)
     problem.records.append(rec)
     return rec
 
@@ -231,40 +236,68 @@ def pattern_search(problem: Problem, u0, initial_step=0.125, min_step=1.0e-3,
     u, F, step : ndarray, float, float
         Best point (unit cube), its penalised objective, and the final step.
     """
-    n = len(u0)
-    u = np.clip(np.asarray(u0, dtype=float), 0.0, 1.0)
-    F = float(problem.evaluate(u[None, :], "pattern_search")["penalised"].iloc[0])
-    evals = 1
-    step = initial_step
-    it = 0
-    bar = Progress(max_evaluations, label)
-    while step >= min_step and evals < max_evaluations:
-        it += 1
-        poll = []
-        for i in range(n):
-            for sgn in (1.0, -1.0):
-                v = u.copy()
-                v[i] = np.clip(v[i] + sgn * step, 0.0, 1.0)
-                if v[i] != u[i]:
-                    poll.append(v)
-        if not poll:
-            step *= 0.5
-            continue
-        poll = np.array(poll[: max(1, max_evaluations - evals)])
-        Fp = problem.evaluate(poll, "pattern_search")["penalised"].to_numpy()
-        evals += len(poll)
-        j = int(np.argmin(Fp))
-        if Fp[j] < F - 1.0e-12:
-            u, F = poll[j], float(Fp[j])
-            step = min(2.0 * step, 0.5)
-        else:
-            step *= 0.5
-        bar.update(evals)
-        if it % 5 == 0:
-            log.info("pattern search: iteration %d, %d evaluations, step %.4g, F %.5f", it, evals,
-                     step, F)
+    return pattern_searches(problem, [u0], initial_step, min_step, max_evaluations, label)[0]
+
+
+def pattern_searches(problem: Problem, starts, initial_step=0.125, min_step=1.0e-3,
+                     max_evaluations=400, label="pattern search"):
+    """Independent pattern searches (:func:`pattern_search`) from several starts, in lockstep.
+
+    Each search takes the path it would take alone (its own step, budget and moves); their
+    polls of one iteration are simulated together in one batch, so a multi-start search keeps
+    both threads busy (one search's 2n-point poll is a batch of 6-10 runs, too few for two
+    threads with runs of unequal length) and pays the per-batch overhead once per iteration.
+
+    Returns
+    -------
+    list of (u, F, step)
+        Per start, as :func:`pattern_search`.
+    """
+    U = np.clip(np.atleast_2d(np.asarray(starts, dtype=float)), 0.0, 1.0)
+    n_s, n = U.shape
+    F0 = problem.evaluate(U, "pattern_search")["penalised"].to_numpy()
+    state = [{"u": U[k].copy(), "F": float(F0[k]), "evals": 1, "step": float(initial_step),
+              "it": 0} for k in range(n_s)]
+    bar = Progress(n_s * max_evaluations, label)
+    while True:
+        polls = []  # (search, its poll points)
+        for k, st in enumerate(state):
+            # polls without a point inside the box halve the step without simulating
+            while st["step"] >= min_step and st["evals"] < max_evaluations:
+                st["it"] += 1
+                poll = []
+                for i in range(n):
+                    for sgn in (1.0, -1.0):
+                        v = st["u"].copy()
+                        v[i] = np.clip(v[i] + sgn * st["step"], 0.0, 1.0)
+                        if v[i] != st["u"][i]:
+                            poll.append(v)
+                if poll:
+                    polls.append((k, np.array(poll[: max(1, max_evaluations - st["evals"])])))
+                    break
+                st["step"] *= 0.5
+        if not polls:
+            break
+        Fall = problem.evaluate(np.vstack([p for _, p in polls]),
+                                "pattern_search")["penalised"].to_numpy()
+        at = 0
+        for k, poll in polls:
+            st = state[k]
+            Fp = Fall[at:at + len(poll)]
+            at += len(poll)
+            st["evals"] += len(poll)
+            j = int(np.argmin(Fp))
+            if Fp[j] < st["F"] - 1.0e-12:
+                st["u"], st["F"] = poll[j], float(Fp[j])
+                st["step"] = min(2.0 * st["step"], 0.5)
+            else:
+                st["step"] *= 0.5
+            if st["it"] % 5 == 0:
+                log.info("pattern search %d: iteration %d, %d evaluations, step %.4g, F %.5f",
+                         k + 1, st["it"], st["evals"], st["step"], st["F"])
+        bar.update(sum(st["evals"] for st in state))
     bar.close()
-    return u, F, step
+    return [(st["u"], st["F"], st["step"]) for st in state]
 
 
 @dataclass
@@ -472,13 +505,13 @@ def optimise(problem: Problem, start: dict, pattern: dict | None = None,
     nm = {"max_evaluations": 200, "xatol": 1.0e-3, "fatol": 1.0e-5, **(nelder_mead or {})}
     points = _start_points(problem, start, starts, seed, screen)
     best_ps = None
-    for k, u0 in enumerate(points):
-        u, F, step = pattern_search(problem, u0, **pattern,
-                                    label=f"pattern search {k + 1}/{len(points)}")
-        log.info("pattern search %d/%d done: F %.5f, step %.4g, %d evaluations so far", k + 1,
-                 len(points), F, step, sum(len(r) for r in problem.records))
+    found = pattern_searches(problem, points, **pattern,
+                             label=f"pattern searches ({len(points)} starts)")
+    for k, (u, F, step) in enumerate(found):
+        log.info("pattern search %d/%d done: F %.5f, step %.4g", k + 1, len(points), F, step)
         if best_ps is None or F < best_ps[1]:
             best_ps = (u, F, step)
+    log.info("pattern searches: %d evaluations", sum(len(r) for r in problem.records))
     u, F, step = best_ps
     if nm["max_evaluations"] > 0:
         _nelder_mead(problem, u, step, nm)

@@ -14,7 +14,7 @@ all cores. The initial population is drawn uniformly within ``init_spread``
 (a fraction of each range) around the feedforward optimum, as the paper started
 near its Section 5.1.3 result.
 
-Resumable: after every generation the evaluations so far (plain columns, no pickled
+Resumable: every few seconds (``checkpoint_every``) the evaluations so far (plain columns, no pickled
 objects) are written to ``checkpoint`` as a verified Parquet file (page checksums and a
 digest of its content, :mod:`gearwalk.io`), stamped with a hash of the settings and of the
 package's source. A restarted run with the same settings and code *replays* the algorithm
@@ -32,6 +32,7 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -199,7 +200,7 @@ def _front(algorithm, evals: pd.DataFrame, sort_by: str = "x_f") -> pd.DataFrame
 
 def run_nsga2(problem: Problem, center: dict, pop_size: int = 80, generations: int = 200,
               seed: int = 1, init_spread: float = 0.1, checkpoint=None,
-              stop_after=None, seeds=()) -> ParetoResult:
+              stop_after=None, seeds=(), checkpoint_every: float = 5.0) -> ParetoResult:
     """NSGA-II on ``[x_f, lambda_max]`` with the problem's constraints.
 
     Parameters
@@ -217,9 +218,13 @@ def run_nsga2(problem: Problem, center: dict, pop_size: int = 80, generations: i
     seeds : sequence of dict, optional
         Further designs put into the initial population (e.g. other stages' optima).
     checkpoint : path-like, optional
-        File to checkpoint every generation to and resume from.
+        File to checkpoint to (every ``checkpoint_every`` seconds) and resume from.
     stop_after : int, optional
-        Stop (raise ``KeyboardInterrupt``) after this generation: for testing resumption.
+        Stop (raise ``KeyboardInterrupt``) after this generation (checkpointed first): for
+        testing resumption.
+    checkpoint_every : float
+        Seconds between checkpoints (each holds every generation evaluated so far; 0: after
+        every generation). An interrupted run loses at most this much of its work.
 
     Returns
     -------
@@ -260,15 +265,21 @@ def run_nsga2(problem: Problem, center: dict, pop_size: int = 80, generations: i
     resumed = len(hv_rows)
     bar = Progress(generations, "NSGA-II generations")
     bar.update(resumed)
+    saved = time.monotonic()
     while algorithm.has_next():
         algorithm.next()
         gen = len(hv_rows) + 1
         bar.update(gen)
         hv, nf = _hv(algorithm.opt, problem.objective_scale)
         hv_rows.append({"generation": gen, "hypervolume": hv, "n_front": nf})
-        if ckpt:
+        stop = stop_after is not None and gen >= stop_after
+        # every generation's evaluations so far, at most every `checkpoint_every` seconds
+        # (a checkpoint holds the whole history: written every generation, its writing grew
+        # with the square of the generations, a fifth of a 200-generation run)
+        if ckpt and (stop or time.monotonic() - saved >= checkpoint_every):
             _save_checkpoint(ckpt, stamp, problem, hv_rows)
-        if stop_after is not None and gen >= stop_after:
+            saved = time.monotonic()
+        if stop:
             raise KeyboardInterrupt(f"stopped after generation {gen} (stop_after)")
     bar.close()
     evals = pd.concat(problem.records, ignore_index=True)

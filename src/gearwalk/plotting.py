@@ -35,14 +35,58 @@ def _pretty(name: str) -> str:
 DPI = 200
 
 
+def legend_cover(fig) -> float:
+    """The largest share of one axes' plotted points that a legend covers (0: none hidden).
+
+    Every legend (of an axes or of the figure) is laid out as drawn; the points are the
+    vertices of the visible lines and the offsets of the scatter collections of every axes
+    the legend overlaps, in display coordinates, inside that axes. ``_save`` writes the value
+    into each PNG (text chunk ``legend_cover``), and the tests hold every figure of the study
+    to a small share.
+    """
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    legends = [a.get_legend() for a in fig.axes if a.get_legend() is not None]
+    legends += list(fig.legends)
+    worst = 0.0
+    for leg in legends:
+        if not leg.get_visible():
+            continue
+        box = leg.get_window_extent(renderer)
+        for a in fig.axes:
+            if not a.get_visible() or not a.bbox.overlaps(box):
+                continue
+            pts = [a.transData.transform(np.asarray(ln.get_xydata(), dtype=float))
+                   for ln in a.get_lines() if ln.get_visible() and len(ln.get_xydata())]
+            for c in a.collections:
+                off = np.asarray(c.get_offsets(), dtype=float)
+                if c.get_visible() and off.ndim == 2 and len(off):
+                    pts.append(c.get_offset_transform().transform(off))
+            if not pts:
+                continue
+            P = np.vstack(pts)
+            P = P[np.all(np.isfinite(P), axis=1)]
+            ab = a.bbox
+            P = P[(P[:, 0] >= ab.x0) & (P[:, 0] <= ab.x1) & (P[:, 1] >= ab.y0)
+                  & (P[:, 1] <= ab.y1)]
+            if len(P):
+                under = ((P[:, 0] >= box.x0) & (P[:, 0] <= box.x1) & (P[:, 1] >= box.y0)
+                         & (P[:, 1] <= box.y1))
+                worst = max(worst, float(under.mean()))
+    return worst
+
+
 def _save(fig, path):
     """Write ``path`` (its suffix's format) and, for a PNG, the SVG beside it."""
     from .io import atomic_path
 
     path = Path(path)
     try:
+        meta = ({"legend_cover": f"{legend_cover(fig):.4f}"}
+                if path.suffix.lower() in ("", ".png") else None)
         with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=DPI, bbox_inches="tight", format=path.suffix[1:] or "png")
+            fig.savefig(tmp, dpi=DPI, bbox_inches="tight", format=path.suffix[1:] or "png",
+                        metadata=meta)
         if path.suffix.lower() == ".png":
             with atomic_path(path.with_suffix(".svg")) as tmp:
                 fig.savefig(tmp, bbox_inches="tight", format="svg")

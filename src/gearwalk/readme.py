@@ -54,8 +54,10 @@ def _baseline(s: dict) -> str:
             f"σ_max {b['sigma_max']:.3f}, λ_max {b['lambda_max']:.4f} rad, M_b,max "
             f"{b['M_b_max']:.0f} N m; STFT references A_λmax0 {b['A_lambda_max']:.4f} rad, "
             f"A_Mbmax0 {b['A_Mb_max']:.0f} N m"
-            + (f"; {s['job_time_s']:.0f} s of job time in the last full run." if
-               s.get("job_time_s") else "."))
+            + (f"; {s['job_time_s']:.0f} s of job time in the last full run" if
+               s.get("job_time_s") else "")
+            + (f" ({s['elapsed_s']:.0f} s of wall time, jobs side by side)." if
+               s.get("elapsed_s") else "."))
 
 
 def _tradeoff(s: dict) -> str:

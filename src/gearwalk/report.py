@@ -93,6 +93,16 @@ def _git_revision(root) -> str:
         return "unknown"
 
 
+# the identification's ranking in the report: its columns in words (the table fits the page)
+RANKING_WORDS = {"rank": "rank", "form": "form", "groups_met": "groups met",
+                 "n_met": "A: targets met", "B_statements": "B: statements met",
+                 "B_designs_feasible": "B: published designs feasible",
+                 "C_spearman": "C: rank correlation per Table 3 column",
+                 "C_gains_lambda_pct": "C: the gains' share of lambda_max [%]",
+                 "D_frequencies": "D: dominant frequencies (Fig. 6)",
+                 "D_missed": "D: checks missed"}
+
+
 def provenance(config: dict, benchmarks, root=".") -> dict:
     """Config hash, package versions, git revision and stage run times."""
     versions = {}
@@ -101,17 +111,37 @@ def provenance(config: dict, benchmarks, root=".") -> dict:
             versions[p] = metadata.version(p)
         except metadata.PackageNotFoundError:
             versions[p] = "not installed"
-    times = []
+    times, spans = [], []
     for f in benchmarks:
         b = pd.read_csv(f, sep="\t")
         times.append({"stage": Path(f).stem, "wall_s": float(b["s"].iloc[-1]),
                       "cpu_s": float(b["cpu_time"].iloc[-1]),
                       "max_rss_MB": float(b["max_rss"].iloc[-1])})
+        end = Path(f).stat().st_mtime  # written when the job ended
+        spans.append((end - times[-1]["wall_s"], end))
     text = json.dumps(config, sort_keys=True)
     return {"config_sha256": hashlib.sha256(text.encode()).hexdigest(), "versions": versions,
             "git": _git_revision(root), "python": platform.python_version(),
             "machine": f"{platform.machine()}, {platform.system()}",
-            "stage_times": pd.DataFrame(times), "config_text": json.dumps(config, indent=1)}
+            "stage_times": pd.DataFrame(times), "elapsed_s": elapsed(spans),
+            "config_text": json.dumps(config, indent=1)}
+
+
+def elapsed(spans) -> float | None:
+    """The wall time of the run that made the jobs ``(start, end)``: from the first start to
+    the last end, or None when the jobs did not run as one run (the span exceeds the jobs'
+    summed times plus 2 s of scheduling per job: some were made by an earlier run).
+
+    >>> elapsed([(0.0, 10.0), (2.0, 12.0), (12.5, 20.0)])
+    20.0
+    >>> elapsed([(0.0, 10.0), (500.0, 510.0)]) is None
+    True
+    """
+    if not spans:
+        return None
+    span = max(e for _, e in spans) - min(s for s, _ in spans)
+    busy = sum(e - s for s, e in spans)
+    return float(span) if span <= busy + 2.0 * len(spans) else None
 
 
 def _get(config: dict, dotted: str):
@@ -675,7 +705,8 @@ def _pareto_data(front: pd.DataFrame, reference: Reference, baseline: dict) -> d
             "baseline": {"x_f": baseline["x_f"], "lambda_max": baseline["lambda_max"]}}
 
 
-def study_summary(d: dict, reference: Reference = PAPER, stage_times=None) -> dict:
+def study_summary(d: dict, reference: Reference = PAPER, stage_times=None,
+                  elapsed_s: float | None = None) -> dict:
     """The study's headline results as plain values (``summary.json`` beside the report,
     from which the README's numbers are written: ``python -m gearwalk readme``)."""
     rows = verdicts(d, reference)
@@ -694,6 +725,8 @@ def study_summary(d: dict, reference: Reference = PAPER, stage_times=None) -> di
                       for v in ("reproduced", "partly", "not")}}
     if stage_times is not None and len(stage_times):
         out["job_time_s"] = float(stage_times["wall_s"].sum())
+    if elapsed_s is not None:
+        out["elapsed_s"] = float(elapsed_s)
     trade = d.get("tradeoff")
     if trade is not None and len(trade):
         keep = [c for c in trade.columns if c in ("parameter", "value", "fitted", "J_A", "n_met",
@@ -752,13 +785,14 @@ def build_report(inp: dict, out_path, config: dict, root=".",
                              autoescape=jinja2.select_autoescape(["html", "j2"]))
     env.filters["fmt"] = fmt
 
-    def table(df, index=False, digits=4):
+    def table(df, index=False, digits=4, id=None, cls=None):
         df = df.reset_index() if index else df
         head = "".join(f"<th>{html.escape(str(c))}</th>" for c in df.columns)
         body = "".join("<tr>" + "".join(f"<td>{fmt(v, digits)}</td>" for v in row) + "</tr>"
                        for row in df.itertuples(index=False))
+        attrs = (f' id="{id}"' if id else "") + (f' class="{cls}"' if cls else "")
         return jinja2.utils.markupsafe.Markup(
-            f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
+            f"<table{attrs}><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
 
     env.globals["table"] = table
     figs = {k: jinja2.utils.markupsafe.Markup(_img(v)) for k, v in inp.items()
@@ -788,7 +822,8 @@ def build_report(inp: dict, out_path, config: dict, root=".",
             f"of the identification's ensemble (and the study model) x the conditions ({conds});"
             " objective the worst case of lambda_max, feasible only if Eqs. 15-18 hold on "
             "every calibration against its own baseline.</p><p id=\"uncertain-pick\">"
-            + html.escape(" ".join(text)) + "</p>") + table(d["uncertain_price"])
+            + html.escape(" ".join(text)) + "</p><div class=\"wrap\">"
+            ) + table(d["uncertain_price"]) + jinja2.utils.markupsafe.Markup("</div>")
     t2 = d["table2"]
     if not reference.is_paper:  # the columns say whose numbers they are
         t2 = t2.rename(columns={"paper_model": reference.name,
@@ -803,10 +838,8 @@ def build_report(inp: dict, out_path, config: dict, root=".",
         warnings=plausibility_warnings(config), verdicts=verdicts(d, reference),
         tol=TOL, d=d, figs=figs, differences=differences(d, reference), prov=prov,
         ranking=ranking, descriptions=d["ranking"][["form", "description", "values"]],
-        ranking_groups=d["ranking"][[c for c in (
-            "rank", "form", "groups_met", "n_met", "B_statements", "B_designs_feasible",
-            "C_spearman", "C_gains_lambda_pct", "D_frequencies", "D_missed")
-            if c in d["ranking"].columns]],
+        ranking_groups=d["ranking"][[c for c in RANKING_WORDS if c in d["ranking"].columns]]
+        .rename(columns=RANKING_WORDS),
         study_residuals=_residuals_shown(d["study_residuals"]),
         secondary=sec.drop(columns=["two_sided"]) if len(sec) else sec,
         ensemble=pd.DataFrame(d["ensemble"]),
@@ -817,9 +850,11 @@ def build_report(inp: dict, out_path, config: dict, root=".",
         table7_paper=d["table7"][d["table7"]["source"] != "this model"],
         table7_ours=spread_pick(d["front"])[["K_p", "K_I", "K_D", "b", "lambda_max", "x_f"]],
         pareto=json.dumps(_pareto_data(d["front"], reference, d["baseline"])),
-        heatmap=d["heatmap"], stage_times=prov["stage_times"])
+        heatmap=d["heatmap"], stage_times=prov["stage_times"],
+        elapsed_s=prov.get("elapsed_s"))
     write_text(page, out_path)
     if summary_path is not None:
         from .io import write_json
 
-        write_json(study_summary(d, reference, prov["stage_times"]), summary_path)
+        write_json(study_summary(d, reference, prov["stage_times"], prov.get("elapsed_s")),
+                   summary_path)

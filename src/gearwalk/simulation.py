@@ -17,6 +17,7 @@ before ``t_brake`` is ``no_braking``.
 
 from __future__ import annotations
 
+import hashlib
 import math
 import os
 import time
@@ -43,6 +44,10 @@ __all__ = ["SimulationResult", "simulate", "simulate_batch", "STATUS", "COLUMNS"
 STATUS = ("ok", "t_max", "diverged", "no_braking")
 ST_OK, ST_TMAX, ST_DIV, ST_NOBRAKE = 0, 1, 2, 3
 ST_FULL = -1  # internal: the record filled up before the run ended (it is run again, larger)
+# criteria of the parameter sets simulated in this process, by a digest of the packed
+# parameters and the criteria settings (simulate_batch); cleared when it holds MEMO_SIZE
+_MEMO: dict = {}
+MEMO_SIZE = 200_000
 # rows a record starts with (then grown fourfold as needed, up to t_max): 100 s at 1 ms
 INITIAL_ROWS = 100001
 
@@ -372,10 +377,11 @@ def set_threads(n: int | None):
         numba.set_num_threads(max(1, min(int(n), numba.config.NUMBA_NUM_THREADS)))
 
 
-def _log_batch(n: int, t_call: float, t_kernel: float, t_done: float) -> None:
+def _log_batch(n: int, t_call: float, t_kernel: float, t_done: float, asked: int) -> None:
     """With ``GEARWALK_RUN_LOG`` set to a folder: one line per batch into ``<pid>.tsv`` there
-    (runs, seconds preparing, seconds in the kernel, the script): what ``bench/bench_stages.py``
-    reads to tell a stage's time in the batch kernel from its time around it."""
+    (runs simulated, seconds preparing, seconds in the kernel, the script, runs asked for:
+    the rest came from the memo): what ``bench/bench_stages.py`` reads to tell a stage's time
+    in the batch kernel from its time around it."""
     folder = os.environ.get("GEARWALK_RUN_LOG")
     if not folder:
         return
@@ -383,12 +389,12 @@ def _log_batch(n: int, t_call: float, t_kernel: float, t_done: float) -> None:
 
     with open(os.path.join(folder, f"{os.getpid()}.tsv"), "a") as f:
         f.write(f"{n}\t{t_kernel - t_call:.6f}\t{t_done - t_kernel:.6f}\t"
-                f"{os.path.basename(sys.argv[0]) if sys.argv else ''}\n")
+                f"{os.path.basename(sys.argv[0]) if sys.argv else ''}\t{asked}\n")
 
 
 def simulate_batch(overrides_list, base: dict | None = None, settings: dict | None = None,
                    threads: int | None = None, model: str | None = DEFAULT_SET,
-                   with_inputs: bool = True) -> pd.DataFrame:
+                   with_inputs: bool = True, memo: bool = True) -> pd.DataFrame:
     """Simulate many parameter sets in parallel and return their criteria.
 
     Parameters
@@ -406,14 +412,19 @@ def simulate_batch(overrides_list, base: dict | None = None, settings: dict | No
     with_inputs : bool
         Begin each row with its run's overrides (one column per parameter named in
         ``overrides_list``), so rows are matched to runs by content, not position.
+    memo : bool
+        Take a parameter set simulated before in this process (or earlier in this batch) from
+        the memo instead of simulating it again (the kernel is deterministic); ``False``:
+        simulate every run (and do not add to the memo).
 
     Returns
     -------
     DataFrame
         One row per run, in the order given: its overrides (``with_inputs``), the criteria
         of :data:`gearwalk.performance.CRITERIA`, ``status``, ``steps`` (RK4 steps) and
-        ``run_time`` (wall time of the run and its criteria on its worker thread [s]). A
-        diverged or unfinished run keeps its row.
+        ``run_time`` (wall time of the run and its criteria on its worker thread [s]; 0 for a
+        parameter set already simulated in this process, whose criteria are taken from the
+        memo: the kernel is deterministic). A diverged or unfinished run keeps its row.
     """
     t_call = time.perf_counter()
     overrides_list = list(overrides_list)  # (a generator is read once)
@@ -422,23 +433,56 @@ def simulate_batch(overrides_list, base: dict | None = None, settings: dict | No
         return pd.DataFrame(columns=[*CRITERIA, "status", "steps", "run_time"])
     P = np.stack([pack(r) for r in rows])
     _compile_notice()
-    n_max = max(n_rows(r) for r in rows)
-    crit = np.empty((len(rows), N_CRIT))
-    status = np.empty(len(rows), dtype=np.int64)
-    steps = np.empty(len(rows), dtype=np.int64)
-    run_time = np.empty(len(rows))
-    set_threads(threads if threads else os.environ.get("GEARWALK_THREADS"))
-    numba.set_parallel_chunksize(1)  # dynamic: run times vary (icy runs are 4x longer)
-    # one record buffer per worker thread, reused from run to run (a fresh multi-MB array
-    # per run costs page faults that serialise the threads)
-    buffers = np.empty((numba.get_num_threads(), min(n_max, INITIAL_ROWS), N_LEAN))
+    sv = settings_vector(settings)
+    n = len(rows)
+    crit = np.empty((n, N_CRIT))
+    status = np.empty(n, dtype=np.int64)
+    steps = np.empty(n, dtype=np.int64)
+    run_time = np.zeros(n)
+    # the kernel is deterministic: a parameter set simulated before in this process (or twice
+    # in this batch) is taken from the memo, not simulated again (an optimiser's poll or
+    # simplex clipped to a bound asks for the same point many times)
+    tail = sv.tobytes()
+    keys = [hashlib.sha1(P[i].tobytes() + tail).digest() for i in range(n)]
+    todo, first = [], {}
+    for i, key in enumerate(keys):
+        if memo and (key in _MEMO or key in first):
+            continue
+        first.setdefault(key, len(todo))
+        todo.append(i)
     t_kernel = time.perf_counter()
-    _batch(P, settings_vector(settings), buffers, crit, status, steps, run_time)
-    _log_batch(len(rows), t_call, t_kernel, time.perf_counter())
-    df = pd.DataFrame(crit, columns=list(CRITERIA))
-    df["status"] = [STATUS[s] for s in status]
-    df["steps"] = steps
-    df["run_time"] = run_time
+    if todo:
+        Q = P[todo]
+        c_new = np.empty((len(todo), N_CRIT))
+        st_new = np.empty(len(todo), dtype=np.int64)
+        ns_new = np.empty(len(todo), dtype=np.int64)
+        rt_new = np.empty(len(todo))
+        set_threads(threads if threads else os.environ.get("GEARWALK_THREADS"))
+        numba.set_parallel_chunksize(1)  # dynamic: run times vary (icy runs are 4x longer)
+        # one record buffer per worker thread, reused from run to run (a fresh multi-MB array
+        # per run costs page faults that serialise the threads)
+        n_max = max(n_rows(rows[i]) for i in todo)
+        buffers = np.empty((numba.get_num_threads(), min(n_max, INITIAL_ROWS), N_LEAN))
+        t_kernel = time.perf_counter()
+        _batch(Q, sv, buffers, c_new, st_new, ns_new, rt_new)
+        crit[todo], status[todo], steps[todo], run_time[todo] = c_new, st_new, ns_new, rt_new
+    for i, key in enumerate(keys):
+        j = first.get(key)
+        if j is not None and todo[j] != i:  # a repeat within this batch
+            crit[i], status[i], steps[i] = crit[todo[j]], status[todo[j]], steps[todo[j]]
+        elif j is None:  # simulated by an earlier batch
+            crit[i], status[i], steps[i] = _MEMO[key]
+    if memo:
+        if len(_MEMO) + len(todo) > MEMO_SIZE:
+            _MEMO.clear()
+        for i in todo:
+            _MEMO[keys[i]] = (crit[i].copy(), int(status[i]), int(steps[i]))
+    _log_batch(len(todo), t_call, t_kernel, time.perf_counter(), n)
+    cols = {c: crit[:, i] for i, c in enumerate(CRITERIA)}
+    cols["status"] = np.array(STATUS, dtype=object)[status]
+    cols["steps"] = steps
+    cols["run_time"] = run_time
+    df = pd.DataFrame(cols)
     if with_inputs:
         keys = list(dict.fromkeys(k for o in overrides_list for k in o))
         keys = [k for k in keys if k not in df.columns]

@@ -29,7 +29,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from .optimisation import PAPER_CONSTRAINTS, Variables, constraint_limit, pattern_search, record
+from .optimisation import (PAPER_CONSTRAINTS, Variables, constraint_limit, pattern_searches,
+                           record)
 from .robust import condition_name
 from .simulation import simulate_batch
 
@@ -194,9 +195,8 @@ def optimise_uncertain(problem: UncertainProblem, start: dict, pattern: dict,
 
     best_ps = None
     points = _start_points(problem, start, starts, seed, screen)
-    for k, u0 in enumerate(points):
-        u, F, step = pattern_search(problem, u0, **pattern,
-                                    label=f"uncertain pattern search {k + 1}/{len(points)}")
+    for u, F, step in pattern_searches(problem, points, **pattern,
+                                       label=f"uncertain pattern searches ({len(points)})"):
         if best_ps is None or F < best_ps[1]:
             best_ps = (u, F, step)
     u, F, step = best_ps

@@ -20,9 +20,11 @@ rule identify_form:
         f"{RESULTS}/benchmarks/identify_form_{{form}}.tsv"
     wildcard_constraints:
         form="|".join(FORMS),
+    # next after the chain to the uncertain stage: the forms and members it also needs
+    priority: 5
     conda:
         ENV
-    threads: workflow.cores
+    threads: SET_THREADS
     resources:
         mem_mb=600,
         runtime=5,
@@ -53,7 +55,7 @@ rule identify_tradeoff:
         f"{RESULTS}/benchmarks/identify_tradeoff.tsv"
     conda:
         ENV
-    threads: workflow.cores
+    threads: SET_THREADS
     resources:
         mem_mb=600,
         runtime=10,
@@ -77,9 +79,11 @@ rule identify_members:
         f"{RESULTS}/logs/identify_members.log",
     benchmark:
         f"{RESULTS}/benchmarks/identify_members.tsv"
+    # next after the chain to the uncertain stage: the forms and members it also needs
+    priority: 5
     conda:
         ENV
-    threads: workflow.cores
+    threads: SET_THREADS
     resources:
         mem_mb=600,
         runtime=5,
@@ -105,7 +109,7 @@ rule identify_ensemble:
         f"{RESULTS}/benchmarks/identify_ensemble.tsv"
     conda:
         ENV
-    threads: workflow.cores
+    threads: SET_THREADS
     resources:
         mem_mb=600,
         runtime=5,

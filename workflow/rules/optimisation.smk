@@ -20,9 +20,11 @@ rule optimise:
         f"{RESULTS}/benchmarks/optimise_{{case}}.tsv"
     wildcard_constraints:
         case="|".join(CASES),
+    # first when ready: the chain to the uncertain stage (validation, optimise, nsga2, robust)
+    priority: 10
     conda:
         ENV
-    threads: workflow.cores
+    threads: SET_THREADS
     resources:
         mem_mb=600,
         runtime=3,
@@ -51,7 +53,7 @@ rule optimise_paper:
         case="|".join(CASES),
     conda:
         ENV
-    threads: workflow.cores
+    threads: SET_THREADS
     resources:
         mem_mb=600,
         runtime=3,

@@ -20,9 +20,11 @@ rule nsga2:
         f"{RESULTS}/logs/nsga2.log",
     benchmark:
         f"{RESULTS}/benchmarks/nsga2.tsv"
+    # first when ready: the chain to the uncertain stage (validation, optimise, nsga2, robust)
+    priority: 10
     conda:
         ENV
-    threads: workflow.cores
+    threads: SET_THREADS
     resources:
         mem_mb=600,
         runtime=6,

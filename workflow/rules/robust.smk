@@ -22,9 +22,11 @@ rule robust:
         f"{RESULTS}/logs/robust.log",
     benchmark:
         f"{RESULTS}/benchmarks/robust.tsv"
+    # first when ready: the chain to the uncertain stage (validation, optimise, nsga2, robust)
+    priority: 10
     conda:
         ENV
-    threads: workflow.cores
+    threads: SET_THREADS
     resources:
         mem_mb=800,
         runtime=10,

@@ -19,6 +19,8 @@ rule validation:
         f"{RESULTS}/logs/validation.log",
     benchmark:
         f"{RESULTS}/benchmarks/validation.tsv"
+    # first when ready: the chain to the uncertain stage (validation, optimise, nsga2, robust)
+    priority: 10
     conda:
         ENV
     resources:

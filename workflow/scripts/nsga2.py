@@ -1,4 +1,4 @@
-"""NSGA-II on [x_f, lambda_max] (Section 5.2), checkpointed every generation."""
+"""NSGA-II on [x_f, lambda_max] (Section 5.2), checkpointed every few seconds (resumable)."""
 
 from gearwalk.io import setup_logging, write_csv, write_parquet
 from gearwalk.optimisation import Problem, read_optimum, references_from
