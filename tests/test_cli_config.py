@@ -200,3 +200,5 @@ def test_cli_compare_two_runs_and_plot_titles(tmp_path):
     assert png.stat().st_size > 10000
     r = run("compare", str(a), str(tmp_path / "nope.parquet"))
     assert r.returncode == 2 and "nope.parquet: no such file" in r.stderr
+    r = run("compare", str(a), str(tmp_path))  # a folder is named as one (the audit's case)
+    assert r.returncode == 2 and "is a directory; allowed: a Parquet file" in r.stderr

@@ -51,6 +51,45 @@ def test_workflow_start_deletes_corrupt_json_results_so_they_are_made_again(tmp_
     assert good.exists() and foreign.exists() and not bad.exists()
 
 
+def test_workflow_start_deletes_damaged_parquet_and_stripped_json_results(tmp_path):
+    # the audit's cases: a Parquet result with a flipped byte or truncated (it was named by the
+    # job reading it, never deleted, so every rerun failed); an optimum.json emptied, or with
+    # its provenance block removed and a variable edited (trusted before)
+    import pandas as pd
+
+    df = pd.DataFrame({"x": np.linspace(0.0, 1.0, 2000), "y": np.arange(2000.0)})
+    flipped, truncated, fine = (tmp_path / f"{n}.parquet" for n in ("flipped", "cut", "fine"))
+    for f in (flipped, truncated, fine):
+        write_parquet(df, f)
+    raw = bytearray(flipped.read_bytes())
+    raw[len(raw) // 3] ^= 0xFF
+    flipped.write_bytes(bytes(raw))
+    truncated.write_bytes(truncated.read_bytes()[: truncated.stat().st_size // 2])
+    empty = tmp_path / "opt" / "optimum.json"
+    write_json({"variables": {"K_p": 500.0}}, empty)
+    empty.write_text("")
+    stripped = tmp_path / "case" / "optimum.json"
+    write_json({"variables": {"K_p": 500.0}}, stripped)
+    obj = json.loads(stripped.read_text())
+    obj.pop("_gearwalk")
+    obj["variables"]["K_p"] = 1500.0
+    stripped.write_text(json.dumps(obj))
+    mine = tmp_path / "notes.json"  # a JSON of the user's own (not a result's name)
+    mine.write_text('{"note": 1}')
+    msgs = verify_results(tmp_path)
+    assert len(msgs) == 4, msgs
+    for name in ("flipped.parquet", "cut.parquet", "opt/optimum.json", "case/optimum.json"):
+        assert any(name in m and "deleted, to be made again" in m for m in msgs), name
+    assert fine.exists() and mine.exists()
+    assert not any(f.exists() for f in (flipped, truncated, empty, stripped))
+    # good files are recorded by size and time and not read again until they change
+    seen = json.loads((tmp_path / ".verified.json").read_text())
+    assert set(seen) == {"fine.parquet"}
+    assert verify_results(tmp_path) == []
+    fine.write_bytes(fine.read_bytes()[:100])  # changed since: read again, and caught
+    assert len(verify_results(tmp_path)) == 1 and not fine.exists()
+
+
 MODEL = gw.resolve({}, "identified")
 VARIABLES = {"K_p": [10.0, 2000.0], "K_I": [0.0, 3000.0], "K_D": [0.0, 30.0], "b": [2.0, 1000.0]}
 

@@ -29,8 +29,9 @@ def test_committed_summary_is_the_results_when_they_exist():
     if not res.exists():
         pytest.skip("no results/ here (a clean clone): the committed summary is checked above")
     ours, committed = read_json(res), read_json(SUMMARY)
-    ours.pop("job_time_s", None)
-    committed.pop("job_time_s", None)
+    for timing in ("job_time_s", "elapsed_s"):  # the run's times, not its results
+        ours.pop(timing, None)
+        committed.pop(timing, None)
     assert ours == committed
 
 

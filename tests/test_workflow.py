@@ -375,12 +375,14 @@ def test_corrupt_doe_chunk_is_named_deleted_and_regenerated(study):
     chunk.write_bytes(bytes(data))
     import os
 
-    os.utime(chunk, (chunk.stat().st_mtime + 5,) * 2)  # a newer chunk: the gather reruns
-    r = smk(study, "doe", check=False)
-    assert r.returncode != 0
-    assert "chunk_1.parquet" in r.stdout + r.stderr and "deleted" in r.stdout + r.stderr
-    assert not chunk.exists()
-    smk(study)  # the next run simulates the chunk again and gathers
+    os.utime(chunk, (chunk.stat().st_mtime + 5,) * 2)
+    # the workflow's start finds it (page checksum), names and deletes it, and the same run
+    # simulates the chunk again and gathers (before, the gather failed and a second run was
+    # needed)
+    r = smk(study, "doe")
+    text = r.stdout + r.stderr
+    assert "chunk_1.parquet" in text and "deleted, to be made again" in text
+    assert chunk.exists()
     after = pd.read_parquet(res / "doe" / "responses.parquet")
     cols = [c for c in before.columns if c != "run_time"]
     assert after[cols].equals(before[cols])

@@ -106,6 +106,11 @@ def read_parquet(path, verify: bool = True) -> pd.DataFrame:
         content does not match the digest written with it.
     """
     path = Path(path)
+    if path.is_dir():
+        raise ResultFileError(f"{path}: is a directory; allowed: a Parquet file")
+    if path.exists() and not path.is_file():
+        raise ResultFileError(f"{path}: not a regular file (a pipe or device); allowed: a "
+                              "Parquet file")
     if not path.is_file():
         raise ResultFileError(f"{path}: no such file")
     try:
@@ -200,21 +205,61 @@ def read_json(path, verify: bool = True):
     return obj
 
 
+# the JSON results the workflow writes (each with a provenance block): one of these names
+# without a valid block was truncated or edited, and is made again; other JSON files are not
+# ours and are left alone
+RESULT_JSON = frozenset({"optimum.json", "paper_optimiser.json", "result.json", "members.json",
+                         "summary.json", "criteria.json", "design.json"})
+VERIFIED = ".verified.json"  # size and modification time of the files found good
+
+
 def verify_results(folder) -> list[str]:
-    """Check every JSON result under ``folder`` and delete each one that fails
-    (:func:`read_json`), so that the workflow regenerates it; returns the messages."""
-    out = []
-    for f in sorted(Path(folder).rglob("*.json")):
-        if any(part.startswith(".") for part in f.relative_to(folder).parts):
+    """Check every result under ``folder`` and delete each one that fails, so that the
+    workflow makes it again (with what depends on it); returns the messages.
+
+    A JSON result (:data:`RESULT_JSON`, or any JSON with a provenance block) must be valid
+    JSON whose content matches its digest (:func:`read_json`); a Parquet file must pass its
+    page checksums and digest (:func:`read_parquet`). Files found good are recorded by size
+    and modification time in ``folder/.verified.json`` and not read again until they change
+    (a start of the workflow stays cheap).
+    """
+    folder = Path(folder)
+    try:
+        seen = json.loads((folder / VERIFIED).read_text())
+        seen = seen if isinstance(seen, dict) else {}
+    except (OSError, ValueError):
+        seen = {}
+    out, good = [], {}
+    files = sorted([*folder.rglob("*.json"), *folder.rglob("*.parquet")])
+    for f in files:
+        rel = f.relative_to(folder)
+        if any(part.startswith(".") for part in rel.parts) or f.name.endswith(".units.json"):
             continue
         try:
-            text = f.read_text()
-            if JSON_KEY not in text:
-                continue  # not one of ours (e.g. a user's file)
-            read_json(f)
+            st = f.stat()
+            sig = [st.st_size, st.st_mtime_ns]
+            if seen.get(str(rel)) == sig:
+                good[str(rel)] = sig
+                continue
+            if f.suffix == ".json":
+                text = f.read_text()
+                if JSON_KEY not in text:
+                    if f.name not in RESULT_JSON:
+                        continue  # not one of ours (e.g. a user's file)
+                    raise ResultFileError(f"{f}: no provenance block (truncated, or edited "
+                                          "by hand)")
+                read_json(f)
+            else:
+                read_parquet(f)
+            good[str(rel)] = sig
         except (ResultFileError, OSError) as exc:
             out.append(f"{exc}: deleted, to be made again")
             f.unlink(missing_ok=True)
+    try:
+        with atomic_path(folder / VERIFIED) as tmp:
+            tmp.write_text(json.dumps(good, sort_keys=True) + "\n")
+    except OSError:
+        pass  # a read-only results folder: verified again next time
     return out
 
 

@@ -10,6 +10,10 @@ sm = snakemake  # noqa: F821
 log = setup_logging(sm.log[0])
 s = sm.params.nsga2
 baseline = read_baseline(sm.input.baseline).criteria
+if baseline["t_stop"] >= s["t_max"]:  # every run would end unfinished: an empty front
+    raise ValueError(f"nsga2.t_max: value {s['t_max']:g} s; the baseline stops only at t = "
+                     f"{baseline['t_stop']:.1f} s, so every design would be infeasible; "
+                     "allowed: a t_max beyond the baseline's stop (the paper study: 30 s)")
 reference = reference_from_input(sm.input.reference)
 refs = references_from(sm.params.references, baseline, reference)
 seed_values = read_optimum(sm.input.center[0]).variables if sm.input.center else {}

@@ -26,6 +26,13 @@ if nominal not in conditions:
 log.info("%d members x %d conditions: %s", len(members), len(conditions),
          [m["member"] for m in members])
 base = member_baselines(members, conditions, sm.params.criteria, sm.threads, u["t_max"])
+unfinished = base[base["status"] != "ok"]
+if len(unfinished):  # every design would fail there: no result, not an infeasible one
+    raise ValueError(f"uncertain.t_max: value {u['t_max']:g} s; the baseline does not stop on "
+                     + ", ".join(sorted(set(unfinished["member"].astype(str) + " @ "
+                                            + unfinished["condition"].astype(str))))
+                     + "; allowed: a t_max every member's baseline stops within on every "
+                     "condition (icy runways take about 40 s)")
 
 
 def problem(constraints=PAPER_CONSTRAINTS):
