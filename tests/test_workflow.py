@@ -378,8 +378,9 @@ def test_corrupt_doe_chunk_is_named_deleted_and_regenerated(study):
     os.utime(chunk, (chunk.stat().st_mtime + 5,) * 2)
     # the workflow's start finds it (page checksum), names and deletes it, and the same run
     # simulates the chunk again and gathers (before, the gather failed and a second run was
-    # needed)
-    r = smk(study, "doe")
+    # needed); the whole workflow as the target: the rule `doe` alone, whose responses were
+    # gathered before the damage, would leave the chunk missing as a removed intermediate
+    r = smk(study)
     text = r.stdout + r.stderr
     assert "chunk_1.parquet" in text and "deleted, to be made again" in text
     assert chunk.exists()
