@@ -45,9 +45,9 @@ from .simulation import simulate_batch
 
 log = logging.getLogger(__name__)
 
-__all__ = ["Problem", "references_from", "evaluate", "pattern_search", "optimise",
-           "OptimisationResult", "read_optimum", "CONSTRAINTS", "PAPER_CONSTRAINTS",
-           "pattern_searches", "start_values", "problem_from_case", "constraint_limit", "record", "optimum_flags"]
+__all__ = ["Problem", "references_from", "evaluate", "pattern_search", "pattern_searches",
+           "optimise", "OptimisationResult", "read_optimum", "CONSTRAINTS", "PAPER_CONSTRAINTS",
+           "start_values", "problem_from_case", "constraint_limit", "record", "optimum_flags"]
 
 # Eqs. 15-18: criterion <= max * (the baseline's value of `of`)
 PAPER_CONSTRAINTS = (

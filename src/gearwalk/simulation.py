@@ -442,41 +442,34 @@ def simulate_batch(overrides_list, base: dict | None = None, settings: dict | No
     # the kernel is deterministic: a parameter set simulated before in this process (or twice
     # in this batch) is taken from the memo, not simulated again (an optimiser's poll or
     # simplex clipped to a bound asks for the same point many times)
-    tail = sv.tobytes()
-    keys = [hashlib.sha1(P[i].tobytes() + tail).digest() for i in range(n)]
-    todo, first = [], {}
-    for i, key in enumerate(keys):
-        if memo and (key in _MEMO or key in first):
-            continue
-        first.setdefault(key, len(todo))
-        todo.append(i)
+    if memo:
+        tail = sv.tobytes()
+        keys = [hashlib.sha1(p.tobytes() + tail).digest() for p in P]
+        first = {}  # key -> the row that simulates it
+        todo = [i for i, k in enumerate(keys) if k not in _MEMO and first.setdefault(k, i) == i]
+    else:
+        todo = list(range(n))
     t_kernel = time.perf_counter()
     if todo:
-        Q = P[todo]
-        c_new = np.empty((len(todo), N_CRIT))
-        st_new = np.empty(len(todo), dtype=np.int64)
-        ns_new = np.empty(len(todo), dtype=np.int64)
-        rt_new = np.empty(len(todo))
         set_threads(threads if threads else os.environ.get("GEARWALK_THREADS"))
         numba.set_parallel_chunksize(1)  # dynamic: run times vary (icy runs are 4x longer)
         # one record buffer per worker thread, reused from run to run (a fresh multi-MB array
         # per run costs page faults that serialise the threads)
         n_max = max(n_rows(rows[i]) for i in todo)
         buffers = np.empty((numba.get_num_threads(), min(n_max, INITIAL_ROWS), N_LEAN))
+        out = (np.empty((len(todo), N_CRIT)), np.empty(len(todo), dtype=np.int64),
+               np.empty(len(todo), dtype=np.int64), np.empty(len(todo)))
         t_kernel = time.perf_counter()
-        _batch(Q, sv, buffers, c_new, st_new, ns_new, rt_new)
-        crit[todo], status[todo], steps[todo], run_time[todo] = c_new, st_new, ns_new, rt_new
-    for i, key in enumerate(keys):
-        j = first.get(key)
-        if j is not None and todo[j] != i:  # a repeat within this batch
-            crit[i], status[i], steps[i] = crit[todo[j]], status[todo[j]], steps[todo[j]]
-        elif j is None:  # simulated by an earlier batch
-            crit[i], status[i], steps[i] = _MEMO[key]
+        _batch(P[todo], sv, buffers, *out)
+        crit[todo], status[todo], steps[todo], run_time[todo] = out
     if memo:
-        if len(_MEMO) + len(todo) > MEMO_SIZE:
+        new = {keys[i]: (crit[i].copy(), int(status[i]), int(steps[i])) for i in todo}
+        for i, k in enumerate(keys):  # the repeats, of this batch or an earlier one
+            if k not in new or first[k] != i:
+                crit[i], status[i], steps[i] = new[k] if k in new else _MEMO[k]
+        if len(_MEMO) + len(new) > MEMO_SIZE:
             _MEMO.clear()
-        for i in todo:
-            _MEMO[keys[i]] = (crit[i].copy(), int(status[i]), int(steps[i]))
+        _MEMO.update(new)
     _log_batch(len(todo), t_call, t_kernel, time.perf_counter(), n)
     cols = {c: crit[:, i] for i, c in enumerate(CRITERIA)}
     cols["status"] = np.array(STATUS, dtype=object)[status]

@@ -45,9 +45,9 @@ if Path(RESULTS).is_dir():
 # the numbers compared with: the paper's (built in) or a file of the user's own
 REFERENCE = [config["reference_data"]] if config.get("reference_data") else []
 ENV = "../envs/gearwalk.yaml"
-# threads of the jobs that come in sets (identification forms, optimisation cases): half the
-# cores, so two run side by side and one's serial work (start-up, scoring, a one-run
-# Nelder-Mead step) overlaps the other's batches (bench/bench_stages.py measures the gain)
+# threads of the jobs that come in sets (identification forms, optimisation cases) and of
+# nsga2 and robust: half the cores, so two run side by side and one's serial work (start-up,
+# scoring, a one-run Nelder-Mead step) overlaps the other's batches (bench/bench_stages.py)
 SET_THREADS = max(1, workflow.cores // 2)
 
 
