@@ -49,7 +49,22 @@ def schema_errors(cfg):
 # --- 1. config gaps, checked at start ------------------------------------------------------
 
 CONFIG_CASES = [
-    ("nsga2.t_max", 0.5, "nsga2.t_max: value 0.5 must exceed t_brake"),
+    ("nsga2.t_max", 0.5, "nsga2.t_max: value 0.5: parameter 't_max': value 0.5 must exceed "
+                         "t_brake"),
+    # too large: said as what it is (it said "must exceed t_brake" before)
+    ("nsga2.t_max", 1.0e5, "nsga2.t_max: value 100000: parameters 't_max', 'dt_ctrl'"),
+    # beyond the series' Nyquist frequency: every high-frequency amplitude would be 0
+    ("criteria.f_high", 5000.0, "criteria.f_high: value 5000 Hz is not below the Nyquist "
+                                "frequency 500 Hz"),
+    # a pattern search that would stop before its first poll
+    ("optimisation.pattern_search", {"initial_step": 0.25, "min_step": 0.5,
+                                     "max_evaluations": 10},
+     "optimisation.pattern_search.min_step: value 0.5 is not below initial_step 0.25"),
+    ("uncertain.pattern_search", {"initial_step": 0.1, "min_step": 0.1, "max_evaluations": 10},
+     "uncertain.pattern_search.min_step: value 0.1 is not below initial_step 0.1"),
+    # a folder os.access calls writable (as root) where no file can be made
+    ("results_dir", "/proc/gearwalk_results", "results_dir: value '/proc/gearwalk_results' "
+                                              "cannot be written"),
     ("model.t_max", 1.0e7, "'t_max', 'dt_ctrl'"),
     ("model.dt_ctrl", 1.0e-7, "'dt'"),
     ("model.v_0", 1.0e-6, "v_stop"),
@@ -108,9 +123,88 @@ def test_suspicious_values_are_warned_about_not_refused():
     cfg["robustness"]["sink_speeds"] = [0.5, 12.0]
     check_config(cfg)  # runs: these are numbers the physics accepts
     w = plausibility_warnings(cfg)
-    assert [m.split(":")[0] for m in w] == ["model.sink_speed", "robustness.sink_speeds",
-                                           "model.v_stop"]
-    assert "value 30 is outside 0-3.7" in w[0] and "value 12 is outside" in w[1]
+    assert [m.split(":")[0] for m in w] == ["model.sink_speed", "model.v_stop",
+                                           "robustness.sink_speeds"]
+    assert "value 30 is outside 0-3.7" in w[0] and "value 12 is outside" in w[2]
+
+
+def test_more_suspicious_values_are_warned_about(tmp_path):
+    # g and R_w, the ends of searched ranges, evidence limits beyond the reference's
+    # statements, and a reference's optimum that is no case of the config
+    from gearwalk.config import plausibility_warnings
+
+    cfg = config_with("model.g", 1000.0)
+    cfg["model"]["R_w"] = 100.0
+    cfg["doe"]["ranges"]["sink_speed"] = [0.0, 50.0]
+    cfg["optimisation"]["cases"]["feedback"]["variables"]["sink_speed"] = [0.1, 60.0]
+    cfg["identification"]["evidence"]["limits"]["b_statements"] = 500
+    cfg["optimisation"]["cases"]["feedforward"] = None  # removed: the paper's Table 6 remains
+    w = plausibility_warnings(cfg)
+    keys = [m.split(":")[0] for m in w]
+    assert keys == ["model.g", "model.R_w", "doe.ranges.sink_speed",
+                    "optimisation.cases.feedback.variables.sink_speed",
+                    "identification.evidence.limits.b_statements", "reference_data"], w
+    assert "value 1000 is outside 9.7-9.9" in w[0] and "value 50 is outside 0-3.7" in w[2]
+    assert "value 500 exceeds the 50 statements of the reference (the paper); capped at 50" in w[4]
+    assert "optima feedforward of the paper are no optimisation case" in w[5]
+
+
+def test_the_command_line_warns_about_suspicious_values(capsys):
+    from gearwalk.cli import main
+
+    assert main(["simulate", "--set", "g=20", "--set", "t_max=3"]) == 0  # in process: quick
+    err = capsys.readouterr().err
+    assert "warning: g: value 20 is outside 9.7-9.9" in err, err
+
+
+def test_the_stopping_distance_bound_refuses_limits_no_design_meets():
+    # the audit's nsga2.x_f_limit 0.01 and robust.x_f_factor 0.01 ran the whole stage to an
+    # empty front, exit 0; no brake stops within v_0 t_brake + v_0^2 / (2 D g)
+    from gearwalk.pareto import check_x_f_limit, stopping_bound
+
+    p = resolve()
+    bound = stopping_bound(p)
+    assert bound == pytest.approx(p["v_0"] * p["t_brake"] + (p["v_0"] ** 2 - p["v_stop"] ** 2)
+                                  / (2 * 0.8 * p["g"]))
+    assert stopping_bound({**p, "runway": "icy"}) > 3 * bound
+    check_x_f_limit("nsga2.x_f_limit", 1.25, 466.0, p)  # the study's
+    check_x_f_limit("nsga2.x_f_limit", None, 466.0, p)  # no limit
+    with pytest.raises(ValueError, match=r"nsga2.x_f_limit: value 0.01: x_f <= 0.01 x_f0 = 4.7 m"
+                                         r", but no braking stops within 45\d.\d m on a dry"):
+        check_x_f_limit("nsga2.x_f_limit", 0.01, 466.0, p)
+
+
+def test_an_empty_front_is_refused_with_the_constraints_counts():
+    from gearwalk.pareto import ParetoResult, require_front
+
+    ev = pd.DataFrame({"x_f": [460.0, 470.0], "g_A_lambda": [-0.1, 0.2], "g_x_f": [0.5, 0.3],
+                       "status": ["ok", "ok"]})
+    empty = ParetoResult(ev.iloc[:0], ev, pd.DataFrame(), 0)
+    with pytest.raises(ValueError, match=r"nsga2: none of 2 evaluated designs meets every "
+                                         r"constraint \(A_lambda met by 1; x_f met by 0; "
+                                         r"stopped \('ok'\) in 2\)"):
+        require_front(empty, "nsga2")
+    require_front(ParetoResult(ev.iloc[:1], ev, pd.DataFrame(), 0), "nsga2")  # not empty
+
+
+def test_the_spectrogram_figure_draws_a_run_shorter_than_one_window(tmp_path):
+    # v_stop near v_0: warned, then the validation's Fig. 6 crashed in pcolormesh
+    from gearwalk.plotting import fig6
+
+    t = np.arange(0.0, 1.3, 1.0e-3)
+    df = pd.DataFrame({"t": t, "lambda": np.sin(t), "M_b": np.cos(t), "x_f": t})
+    fig6(df, tmp_path / "fig6.png", t_brake=1.0)
+    assert (tmp_path / "fig6.png").stat().st_size > 0
+
+
+def test_a_baseline_braked_for_less_than_one_stft_window_is_refused():
+    # v_stop near v_0 (warned): its reference amplitudes were 0, every limit of Eqs. 16-18
+    # 0 / 0, and pymoo's tournament crashed comparing NaN
+    from gearwalk.validation import run_baseline
+
+    with pytest.raises(ValueError, match=r"braked run lasts 0.1\d s, shorter than one STFT "
+                                         r"window of 512 samples \(0.512 s\)"):
+        run_baseline({"v_stop": 76.0})
 
 
 def test_a_baseline_that_does_not_stop_is_refused_by_the_validation():
@@ -267,6 +361,18 @@ def test_inspect_gives_a_one_line_error(tmp_path, kind):
     ("optima: {c: {x_f: 400.0}}", "optima.c needs lambda_max"),
     ("table7: [[1, 2, 3, 4, 0.0, 400]]", "table7[0][4]: value 0.0"),
     ("table3: [1, 2]", "table3 must be a mapping"),
+    # the audit's: not YAML (a parser traceback before), a list, a name that is no text,
+    # an optimum's unknown variable (crashed the identification), a negative contribution
+    ("table2: [unclosed", "not valid YAML at line 3"),
+    ("table3: {K_p: [-24.0, 13.6, 12.2, 12.7, 20.3, 16.6]}", "table3.K_p[0]: value -24.0; "
+                                                             "allowed: a contribution >= 0"),
+    ("table3: {K_q: [24.0, 13.6, 12.2, 12.7, 20.3, 16.6]}", "table3.K_q: unknown parameter"),
+    ("optima: {c: {x_f: 400.0, lambda_max: 0.07, improvement: 1.0, variables: {zz: 1}}}",
+     "optima.c.variables.zz: unknown parameter"),
+    ("optima: {c: {x_f: 400.0, lambda_max: 0.07, improvement: 1.0, variables: {}}}",
+     "optima.c.variables: value {}"),
+    ("optima: {c: {x_f: 400.0, lambda_max: 0.07, variables: {K_p: 1.0}}}",
+     "optima.c needs improvement"),
 ])
 def test_reference_data_values_are_checked(tmp_path, text, needle):
     from gearwalk.paper import load_reference
@@ -279,6 +385,19 @@ def test_reference_data_values_are_checked(tmp_path, text, needle):
     cfg = config_with("reference_data", str(f))  # the workflow refuses it at start
     with pytest.raises(ConfigError, match="reference_data"):
         check_config(cfg)
+
+
+def test_a_reference_file_that_is_no_mapping_is_named(tmp_path):
+    from gearwalk.paper import load_reference
+
+    f = tmp_path / "ref.yaml"
+    f.write_text("- a\n- b\n")
+    with pytest.raises(ValueError, match=r"ref.yaml: holds a list; allowed: a mapping of "
+                                         r"sections"):
+        load_reference(f)
+    f.write_text("name: [1, 2]\n")
+    with pytest.raises(ValueError, match=r"ref.yaml: name: value \[1, 2\]; allowed: a text"):
+        load_reference(f)
 
 
 def test_regression_terms_counts_the_surfaces_coefficients():

@@ -152,3 +152,24 @@ def test_a_doe_chunk_replaced_by_a_copy_of_another_is_deleted(tmp_path):
     with pytest.raises(ResultFileError, match="chunk_1.parquet: holds sample ids"):
         gather_chunks(samples, paths)
     assert paths[0].exists() and not paths[1].exists()  # the wrong one goes, to be made again
+
+
+def test_a_result_copied_over_another_is_deleted_at_workflow_start(tmp_path):
+    # the audit's: a DOE chunk copied over another was deleted by the gather only, and made
+    # again only in the next run; each result now records the name it was written under
+    chunks = tmp_path / "doe" / "chunks"
+    for i in range(2):
+        write_parquet(pd.DataFrame({"sample_id": [2 * i, 2 * i + 1]}), chunks / f"chunk_{i}.parquet")
+    a, b = tmp_path / "opt" / "a" / "optimum.json", tmp_path / "opt" / "b" / "optimum.json"
+    write_json({"variables": {"K_p": 1.0}}, a)
+    write_json({"variables": {"K_p": 2.0}}, b)
+    assert verify_results(tmp_path) == []  # all good, under their own names
+    shutil.copyfile(chunks / "chunk_0.parquet", chunks / "chunk_1.parquet")
+    shutil.copyfile(a, b)  # the digest holds, the name does not
+    msgs = sorted(verify_results(tmp_path))
+    assert len(msgs) == 2, msgs
+    assert "chunk_1.parquet: holds the result written as 'chunks/chunk_0.parquet' (a copy of " \
+        "another result): deleted" in msgs[0]
+    assert "b/optimum.json: holds the result written as 'a/optimum.json'" in msgs[1]
+    assert (chunks / "chunk_0.parquet").exists() and not (chunks / "chunk_1.parquet").exists()
+    assert a.exists() and not b.exists()

@@ -121,7 +121,11 @@ def _cmd_simulate(args) -> int:
                 model = data.pop("preset")
             overrides.update(data)
     overrides.update(parse_set(args.set))
-    resolve(overrides, model)  # validate before anything is computed or written
+    params = resolve(overrides, model)  # validate before anything is computed or written
+    from .config import model_warnings
+
+    for msg in model_warnings(params, prefix=""):
+        print(f"warning: {msg}", file=sys.stderr)
     out = check_output(args.out, "--out", {".parquet"}) if args.out else None
     plot = check_output(args.plot, "--plot", _plot_suffixes()) if args.plot else None
     from .io import atomic_path, write_parquet

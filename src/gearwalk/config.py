@@ -130,8 +130,10 @@ def check_unique(key: str, values) -> None:
                           "entry once")
 
 
-def check_results_dir(value) -> None:
-    """``results_dir``: a folder (or a path that can become one), not a file."""
+def check_results_dir(value, probe: bool = True) -> None:
+    """``results_dir``: a folder (or a path that can become one), not a file, where this
+    user can write (with ``probe``, a file is made and removed in it, or in the nearest
+    existing folder above it)."""
     from pathlib import Path
 
     p = Path(str(value))
@@ -142,6 +144,18 @@ def check_results_dir(value) -> None:
     if parent is not None and not parent.is_dir():
         raise ConfigError(f"results_dir: value {str(value)!r} lies under the file "
                           f"{str(parent)!r}; allowed: a folder path")
+    if parent is not None and probe:  # os.access says yes under /proc as root: try it
+        import os
+        import tempfile
+
+        try:
+            fd, name = tempfile.mkstemp(prefix=".gearwalk-probe-", dir=parent)
+            os.close(fd)
+            os.unlink(name)
+        except OSError as exc:
+            raise ConfigError(f"results_dir: value {str(value)!r} cannot be written (a file "
+                              f"in {str(parent)!r} cannot be made: {exc.strerror}); allowed: "
+                              "a folder this user can write") from None
 
 
 # magnitudes outside which a value is legitimate but suspicious for a transport aircraft's
@@ -151,33 +165,124 @@ PLAUSIBLE = {
     "v_0": (25.0, 110.0, "touchdown speeds of transport aircraft are 55-90 m/s"),
     "M": (500.0, 4.0e5, "the sprung mass one main gear carries"),
     "t_max": (0.0, 300.0, "a landing stops within a minute or two"),
+    "g": (9.7, 9.9, "the gravitational acceleration at the Earth's surface is 9.78-9.83 m/s^2"),
+    "R_w": (0.2, 1.0, "main-gear tyres of transport aircraft are 0.3-0.7 m in radius"),
 }
+
+
+def _plausible(key: str, name: str, v) -> list[str]:
+    lo, hi, why = PLAUSIBLE[name]
+    if isinstance(v, (int, float)) and not isinstance(v, bool) and not lo <= v <= hi:
+        return [f"{key}: value {v:g} is outside {lo:g}-{hi:g} ({why})"]
+    return []
+
+
+def model_warnings(params: dict, prefix: str = "model.") -> list[str]:
+    """The legitimate but suspicious values of one parameter dict (:data:`PLAUSIBLE`, and
+    ``v_stop`` above half of ``v_0``), each key written ``prefix + name``; empty when
+    nothing is suspicious. The command line says them for its runs too."""
+    out = []
+    for name in PLAUSIBLE:
+        if name in params:
+            out += _plausible(f"{prefix}{name}", name, params[name])
+    v0, vs = params.get("v_0"), params.get("v_stop")
+    if isinstance(v0, (int, float)) and isinstance(vs, (int, float)) and vs > 0.5 * v0:
+        out.append(f"{prefix}v_stop: value {vs:g} m/s is more than half of v_0 = {v0:g} m/s: "
+                   "the stop ends while the aircraft is still fast (x_f is not a stopping "
+                   "distance)")
+    return out
 
 
 def plausibility_warnings(config: dict) -> list[str]:
     """Values a schema and the physics accept but no aircraft has, each with what is
-    expected: the model's, the robustness and uncertain sink speeds, ``v_stop`` near
-    ``v_0``. Empty when nothing is suspicious."""
-    out = []
+    expected: the model's, the robustness and uncertain sink speeds, each end of a
+    searched range, ``v_stop`` near ``v_0``, evidence limits beyond the reference's
+    statements. Empty when nothing is suspicious."""
     model = study_model(config.get("model"))
+    out = model_warnings(model)
 
     def check(key, name, v):
-        lo, hi, why = PLAUSIBLE[name]
-        if isinstance(v, (int, float)) and not lo <= v <= hi:
-            out.append(f"{key}: value {v:g} is outside {lo:g}-{hi:g} ({why})")
+        out.extend(_plausible(key, name, v))
 
-    for name in PLAUSIBLE:
-        if name in model:
-            check(f"model.{name}", name, model[name])
     for sec in ("robustness", "uncertain"):
         for v in (config.get(sec) or {}).get("sink_speeds", []):
             check(f"{sec}.sink_speeds", "sink_speed", v)
-    v0, vs = model.get("v_0"), model.get("v_stop")
-    if isinstance(v0, (int, float)) and isinstance(vs, (int, float)) and vs > 0.5 * v0:
-        out.append(f"model.v_stop: value {vs:g} m/s is more than half of v_0 = {v0:g} m/s: "
-                   "the stop ends while the aircraft is still fast (x_f is not a stopping "
-                   "distance)")
+    for key, ranges in _all_ranges(without_removed(config)):  # each end of a searched range
+        for name, ends in (ranges or {}).items():
+            if name in PLAUSIBLE and isinstance(ends, (list, tuple)):
+                for v in ends:
+                    check(f"{key}.{name}", name, v)
+    out += _evidence_warnings(config)
     return out
+
+
+def _all_ranges(config: dict):
+    """``(key, ranges)`` of every searched range of the config: the DOE's, each optimisation
+    case's, NSGA-II's and each identification form's free values."""
+    yield "doe.ranges", (config.get("doe") or {}).get("ranges")
+    for case, spec in ((config.get("optimisation") or {}).get("cases") or {}).items():
+        yield f"optimisation.cases.{case}.variables", (spec or {}).get("variables")
+    yield "nsga2.variables", (config.get("nsga2") or {}).get("variables")
+    for form, spec in ((config.get("identification") or {}).get("forms") or {}).items():
+        yield f"identification.forms.{form}.free", (spec or {}).get("free")
+
+
+def _evidence_warnings(config: dict) -> list[str]:
+    """Evidence limits set beyond what the reference holds (capped: every statement must
+    hold; the paper's own limits are capped silently on a reference of fewer statements),
+    and the reference's optima that are no optimisation case of the config (identification
+    targets only, not compared)."""
+    from .identification.scoring import GROUP_LIMITS
+    from .identification.targets import statement_counts
+    from .paper import load_reference
+
+    out = []
+    config = without_removed(config)
+    try:
+        ref = load_reference(config.get("reference_data"))
+    except (ValueError, OSError):
+        return out  # check_config names the fault
+    n_statements, n_designs = statement_counts(ref)
+    limits = (((config.get("identification") or {}).get("evidence") or {}).get("limits")
+              or {})
+    for key, n, what in (("b_statements", n_statements, "statements"),
+                         ("b_designs", n_designs, "published designs")):
+        v = limits.get(key)
+        # the paper's limit on a reference with fewer statements is capped as intended
+        if isinstance(v, int) and v > n and v != GROUP_LIMITS[key]:
+            out.append(f"identification.evidence.limits.{key}: value {v} exceeds the {n} "
+                       f"{what} of the reference ({ref.name}); capped at {n} (every one "
+                       "must hold)")
+    cases = (config.get("optimisation") or {}).get("cases") or {}
+    if config.get("optimisation") is not None:
+        extra = sorted(c for c in ref.optima if c not in cases)
+        if extra:
+            out.append(f"reference_data: optima {', '.join(extra)} of {ref.name} are no "
+                       "optimisation case of this config: identification targets only, not "
+                       "compared with an optimum")
+    return out
+
+
+def check_searches(config: dict) -> None:
+    """Every ``pattern_search`` block: ``min_step`` below ``initial_step`` (else the search
+    stops before its first poll)."""
+    found = [("optimisation.pattern_search",
+              (config.get("optimisation") or {}).get("pattern_search")),
+             ("uncertain.pattern_search", (config.get("uncertain") or {}).get("pattern_search")),
+             ("identification.ensemble.optimisation.pattern_search",
+              (((config.get("identification") or {}).get("ensemble") or {}).get("optimisation")
+               or {}).get("pattern_search"))]
+    for case, spec in ((config.get("optimisation") or {}).get("cases") or {}).items():
+        found.append((f"optimisation.cases.{case}.pattern_search",
+                      (spec or {}).get("pattern_search")))
+    for key, ps in found:
+        if not ps or "min_step" not in ps:
+            continue
+        init = ps.get("initial_step", 0.125)  # pattern_search()'s default
+        if ps["min_step"] >= init:
+            raise ConfigError(f"{key}.min_step: value {ps['min_step']:g} is not below "
+                              f"initial_step {init:g}; the search would stop before its first "
+                              "poll; allowed: 0 < min_step < initial_step")
 
 
 def check_start(key: str, start: dict, ranges: dict, what: str) -> None:
@@ -334,9 +439,16 @@ def check_config(config: dict) -> None:
         except (ValueError, OSError) as exc:
             raise ConfigError(str(exc)) from None
     try:
-        settings_vector(config.get("criteria"))
+        settings = settings_vector(config.get("criteria"))
     except ValueError as exc:
         raise ConfigError(f"criteria: {exc}") from None
+    nyquist = 0.5 / model["dt_ctrl"]  # the criteria's series are sampled at the controller rate
+    if settings[3] >= nyquist:
+        raise ConfigError(f"criteria.f_high: value {settings[3]:g} Hz is not below the Nyquist "
+                          f"frequency {nyquist:g} Hz of the series (sampled every dt_ctrl = "
+                          f"{model['dt_ctrl']:g} s): the high-frequency amplitudes would be 0; "
+                          f"allowed: f_high < {nyquist:g}")
+    check_searches(config)
     ident = config.get("identification")
     if ident:
         check_identification(ident, config)
@@ -378,8 +490,7 @@ def check_config(config: dict) -> None:
         try:
             resolve({**model, "t_max": nsga["t_max"]})
         except ParameterError as exc:
-            raise ConfigError(f"nsga2.t_max: value {nsga['t_max']} must exceed t_brake "
-                              f"({exc})") from None
+            raise ConfigError(f"nsga2.t_max: value {nsga['t_max']:g}: {exc}") from None
     robust = config.get("robust")
     if robust:
         try:

@@ -19,6 +19,7 @@ import hashlib
 import json
 import logging
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -74,6 +75,17 @@ def atomic_path(path):
             tmp.unlink()
 
 
+def result_name(path) -> str:
+    """The last two parts of a result's path (``chunks/chunk_1.parquet``), as written into
+    its provenance: the name it is to be found under, a temporary name of
+    :func:`atomic_path` read as its final one. A file found under another name is a copy of
+    another result (:func:`verify_results`)."""
+    path = Path(path)
+    m = re.fullmatch(r"\.(.*)\.tmp\d+(\.[^.]*)?", path.name)
+    name = m.group(1) + (m.group(2) or "") if m else path.name
+    return f"{path.parent.name}/{name}"
+
+
 def write_parquet(df: pd.DataFrame, path, units: dict | None = None,
                   metadata: dict | None = None) -> None:
     """Write ``df`` to ``path`` with units and provenance in the schema metadata.
@@ -88,6 +100,7 @@ def write_parquet(df: pd.DataFrame, path, units: dict | None = None,
             "units": {**units_of(df.columns),
                       **{k: v for k, v in (units or {}).items() if k in df.columns}}}
     meta.update(metadata or {})
+    meta["file"] = result_name(path)
     meta = json.loads(json.dumps(meta, default=str))  # as it will read back
     meta["digest"] = _digest(table.to_pandas(), meta)
     old = table.schema.metadata or {}
@@ -118,8 +131,14 @@ def read_parquet(path, verify: bool = True) -> pd.DataFrame:
         raw = (table.schema.metadata or {}).get(META_KEY)
         meta = json.loads(raw) if raw is not None else {}
         df = table.to_pandas()
+        # the footer holds the metadata twice (its own and inside the Arrow schema); a bit
+        # flipped in either's name or text makes them differ
+        footer = (pq.read_metadata(path).metadata or {}).get(META_KEY)
     except Exception as exc:  # pyarrow raises several types for broken files
         raise ResultFileError(f"{path}: unreadable or corrupt Parquet file ({exc})") from None
+    if verify and footer != raw:
+        raise ResultFileError(f"{path}: its two copies of the gearwalk metadata differ (the "
+                              "file is corrupt)")
     if verify and "digest" in meta and _digest(df, meta) != meta["digest"]:
         raise ResultFileError(f"{path}: content does not match its digest (the file is "
                               "corrupt or was changed after it was written)")
@@ -176,7 +195,7 @@ def write_json(obj, path) -> None:
         body = json.loads(json.dumps({k: v for k, v in obj.items() if k != JSON_KEY},
                                      default=_plain_json))
         obj = {**body, JSON_KEY: {"package": "gearwalk", "version": _version(),
-                                  "digest": _json_digest(body)}}
+                                  "digest": _json_digest(body), "file": result_name(path)}}
     with atomic_path(path) as tmp:
         tmp.write_text(json.dumps(obj, indent=2, sort_keys=True, default=_plain_json) + "\n")
 
@@ -249,8 +268,13 @@ def verify_results(folder) -> list[str]:
                     raise ResultFileError(f"{f}: no provenance block (truncated, or edited "
                                           "by hand)")
                 read_json(f)
+                prov = json.loads(text).get(JSON_KEY)
+                written = prov.get("file") if isinstance(prov, dict) else None
             else:
-                read_parquet(f)
+                written = read_parquet(f).attrs.get("file")
+            if written is not None and written != result_name(f):
+                raise ResultFileError(f"{f}: holds the result written as {written!r} (a copy "
+                                      "of another result)")
             good[str(rel)] = sig
         except (ResultFileError, OSError) as exc:
             out.append(f"{exc}: deleted, to be made again")

@@ -178,11 +178,13 @@ def constraint_limit(c: dict, ref: dict) -> float:
 
 
 def constraint_values(df: pd.DataFrame, ref: dict, constraints=PAPER_CONSTRAINTS) -> np.ndarray:
-    """Normalised constraints ``g = value / limit - 1`` (n x m); ``+inf`` for failed runs."""
+    """Normalised constraints ``g = value / limit - 1`` (n x m); ``+inf`` for failed runs
+    and where it is not defined."""
     G = np.empty((len(df), len(constraints)))
     for i, c in enumerate(constraints):
         G[:, i] = df[c["criterion"]].to_numpy(dtype=float) / constraint_limit(c, ref) - 1.0
     G[df["status"].to_numpy() != "ok"] = np.inf
+    G[np.isnan(G)] = np.inf  # 0 / 0 (a limit of 0): not met
     return G
 
 

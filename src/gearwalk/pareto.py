@@ -87,6 +87,8 @@ class _Moo(PymooProblem):
         G = rec[self.problem.constraint_names].to_numpy(dtype=float, copy=True)
         F[~ok] = FAILED
         G[~ok] = FAILED
+        F[~np.isfinite(F)] = FAILED  # a limit of 0 (0 / 0) or a criterion not defined: never
+        G[~np.isfinite(G)] = FAILED  # feasible, and pymoo's tournament cannot compare NaN
         out["F"] = F
         out["G"] = G
         out["evaluation"] = rec["evaluation"].to_numpy()  # kept per individual by pymoo
@@ -122,6 +124,63 @@ def nsga2_constraints(x_f_limit: float | None = None, constraints=NSGA2_CONSTRAI
     when a limit is given (a runway length; not in the paper, whose Eq. 19 has only 16-18)."""
     extra = () if x_f_limit is None else ({"criterion": "x_f", "max": x_f_limit, "of": "x_f"},)
     return tuple(constraints) + extra
+
+
+def stopping_bound(params: dict) -> float:
+    """A lower bound of ``x_f`` [m] for ``params`` (a resolved parameter dict): the roll at
+    ``v_0`` until ``t_brake``, then a stop to ``v_stop`` at the runway's peak friction,
+    ``(v_0^2 - v_stop^2) / (2 D g)`` with Eq. 11's ``D`` (no brake decelerates a wheel on
+    its own weight harder). Infinite on a frictionless runway."""
+    from .parameters import RUNWAYS
+
+    D = RUNWAYS[params["runway"]][0]
+    v0, vs = float(params["v_0"]), float(params["v_stop"])
+    if D <= 0.0:
+        return float("inf")
+    return v0 * float(params["t_brake"]) + (v0 * v0 - vs * vs) / (2.0 * D * float(params["g"]))
+
+
+def check_x_f_limit(key: str, factor: float | None, x_f0: float, params: dict,
+                    margin: float = 0.9) -> None:
+    """Refuse an ``x_f <= factor * x_f0`` limit that no design can meet: below ``margin``
+    times :func:`stopping_bound` (the margin covers a tyre load above the weight while the
+    gear bounces).
+
+    Raises
+    ------
+    ValueError
+        Naming ``key``, the value, the bound and the smallest factor allowed.
+    """
+    if factor is None:
+        return
+    bound = stopping_bound(params)
+    if factor * x_f0 < margin * bound:
+        raise ValueError(
+            f"{key}: value {factor:g}: x_f <= {factor:g} x_f0 = {factor * x_f0:.1f} m, but no "
+            f"braking stops within {bound:.1f} m on a {params['runway']} runway (the roll at "
+            f"v_0 = {params['v_0']:g} m/s until t_brake, then the runway's peak friction); "
+            f"allowed: at least {margin * bound / x_f0:.3f}")
+
+
+def require_front(res: ParetoResult, key: str) -> None:
+    """Refuse an empty front (no evaluated design met every constraint): no result, though
+    every run was simulated. The message says how many evaluations met each constraint.
+
+    Raises
+    ------
+    ValueError
+        Naming ``key`` and the constraints' counts.
+    """
+    if len(res.front):
+        return
+    ev = res.evaluations
+    parts = [f"{c[2:]} met by {int((ev[c] <= 0.0).sum())}" for c in ev.columns
+             if c.startswith("g_")]
+    if "status" in ev.columns:
+        parts.append(f"stopped ('ok') in {int((ev['status'] == 'ok').sum())}")
+    raise ValueError(f"{key}: none of {len(ev)} evaluated designs meets every constraint "
+                     f"({'; '.join(parts)}), so the front is empty; allowed: constraints that "
+                     "some design meets")
 
 
 def _hash(obj) -> str:

@@ -197,8 +197,13 @@ def fig6(df, path, t_brake=1.0, settings=None):
         t, f, A = stft_amplitude(d[col].to_numpy(), fs, int(s["window"]), int(s["overlap"]),
                                  t0=float(d["t"].iloc[0]))
         keep = f <= 40.0
-        m = a.pcolormesh(t, f[keep], A[:, keep].T, shading="nearest", cmap="viridis")
-        fig.colorbar(m, ax=a, label=f"amplitude [{unit}]")
+        if len(t) == 0:  # the braked run is shorter than one window: no STFT frame
+            a.text(0.5, 0.5, f"braked run {d['t'].iloc[-1] - d['t'].iloc[0]:.2f} s: shorter "
+                   f"than one {int(s['window'])}-sample window", ha="center", va="center",
+                   transform=a.transAxes)
+        else:
+            m = a.pcolormesh(t, f[keep], A[:, keep].T, shading="nearest", cmap="viridis")
+            fig.colorbar(m, ax=a, label=f"amplitude [{unit}]")
         a.set_title(f"{lab} STFT ({int(s['window'])} Hamming, {int(s['overlap'])} overlap, "
                     "mean removed)", fontsize=9)
         a.set_xlabel("t [s]")

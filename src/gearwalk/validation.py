@@ -15,6 +15,7 @@ import pandas as pd
 
 from .io import read_json, write_json
 from .paper import PAPER, Reference
+from .performance import settings_vector
 from .simulation import SimulationResult, simulate
 
 __all__ = ["Baseline", "run_baseline", "read_baseline", "table2"]
@@ -84,7 +85,21 @@ def run_baseline(model: dict, settings: dict | None = None) -> tuple[SimulationR
         raise ValueError(f"model: the baseline ends with status {result.status!r} at t = "
                          f"{t_end:.2f} s, so its x_f is no stopping distance: "
                          + hint.get(result.status, "allowed: a model whose baseline stops"))
-    return result, Baseline(result.params, result.criteria(settings))
+    crit = result.criteria(settings)
+    window = int(settings_vector(settings)[0])
+    braked = crit["t_stop"] - result.params["t_brake"]
+    if crit["A_lambda_max"] <= 0.0 or crit["A_Mb_max"] <= 0.0:
+        # Eqs. 16-18 are relative to these amplitudes: a limit of 0 that no design meets
+        span = window * result.params["dt_ctrl"]
+        why = (f"shorter than one STFT window of {window} samples ({span:.3f} s)"
+               if braked < span else "without any oscillation")
+        raise ValueError(
+            f"model: the baseline's braked run lasts {braked:.2f} s, {why}, so its reference "
+            "amplitudes A_lambda_max0 and A_Mb_max0 (the limits of Eqs. 16-18) are 0; "
+            "allowed: a model whose braked run spans at least one window (model.v_stop = "
+            f"{result.params['v_stop']:g} m/s against v_0 = {result.params['v_0']:g} m/s, "
+            "criteria.window)")
+    return result, Baseline(result.params, crit)
 
 
 def table2(ours: dict, reference: Reference = PAPER) -> pd.DataFrame:

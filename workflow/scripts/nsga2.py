@@ -3,7 +3,14 @@
 from gearwalk.io import setup_logging, write_csv, write_parquet
 from gearwalk.optimisation import Problem, read_optimum, references_from
 from gearwalk.paper import reference_from_input, table7
-from gearwalk.pareto import NSGA2_CONSTRAINTS, nsga2_constraints, run_nsga2
+from gearwalk.parameters import resolve
+from gearwalk.pareto import (
+    NSGA2_CONSTRAINTS,
+    check_x_f_limit,
+    nsga2_constraints,
+    require_front,
+    run_nsga2,
+)
 from gearwalk.validation import read_baseline
 
 sm = snakemake  # noqa: F821
@@ -16,6 +23,7 @@ if baseline["t_stop"] >= s["t_max"]:  # every run would end unfinished: an empty
                      "allowed: a t_max beyond the baseline's stop (the paper study: 30 s)")
 reference = reference_from_input(sm.input.reference)
 refs = references_from(sm.params.references, baseline, reference)
+check_x_f_limit("nsga2.x_f_limit", s["x_f_limit"], refs["x_f0"], resolve(sm.params.model))
 seed_values = read_optimum(sm.input.center[0]).variables if sm.input.center else {}
 center = {k: seed_values.get(k, (lo + hi) / 2) for k, (lo, hi) in s["variables"].items()}
 constraints = nsga2_constraints(s["x_f_limit"], s.get("constraints") or NSGA2_CONSTRAINTS)
@@ -26,6 +34,7 @@ log.info("NSGA-II: pop %d, %d generations, seed %d, around %s", s["pop_size"], s
          s["seed"], center)
 res = run_nsga2(problem, center, pop_size=s["pop_size"], generations=s["generations"],
                 seed=s["seed"], init_spread=s["init_spread"], checkpoint=sm.params.checkpoint)
+require_front(res, "nsga2")
 log.info("front: %d solutions, x_f %.1f-%.1f m, lambda_max %.4f-%.4f rad; resumed from %d",
          len(res.front), res.front["x_f"].min(), res.front["x_f"].max(),
          res.front["lambda_max"].min(), res.front["lambda_max"].max(), res.resumed_from)

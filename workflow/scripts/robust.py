@@ -3,7 +3,7 @@
 from gearwalk.io import read_parquet, setup_logging, write_csv, write_parquet
 from gearwalk.optimisation import references_from
 from gearwalk.paper import reference_from_input
-from gearwalk.pareto import run_nsga2
+from gearwalk.pareto import check_x_f_limit, require_front, run_nsga2
 from gearwalk.parameters import resolve
 from gearwalk.plotting import robust_figure
 from gearwalk.robust import RobustProblem, condition_name, on_conditions, picks_table
@@ -28,6 +28,10 @@ if unfinished:  # every design would be infeasible there: an empty front, not a 
     raise ValueError(f"robust.t_max: value {r['t_max']:g} s; the baseline does not stop on "
                      f"{', '.join(unfinished)}; allowed: a t_max it stops within on every "
                      "condition (icy runways take about 25 s)")
+for rw, v in conditions:  # x_f <= x_f_factor * the baseline's x_f on every condition
+    check_x_f_limit(f"robust.x_f_factor (on {rw}/{v:g})", r["x_f_factor"],
+                    float(baseline[f"x_f@{condition_name(rw, v)}"].iloc[0]),
+                    {**model, "runway": rw, "sink_speed": v})
 problem = RobustProblem(sm.params.variables, sm.params.model, conditions, nominal, baseline,
                         refs, r["x_f_factor"], settings=sm.params.criteria, threads=sm.threads,
                         t_max=r["t_max"], penalty=sm.params.penalty)
@@ -39,6 +43,7 @@ log.info("robust NSGA-II: pop %d, %d generations over %d conditions, around %s",
          r["generations"], len(conditions), center)
 res = run_nsga2(problem, center, pop_size=r["pop_size"], generations=r["generations"],
                 seed=r["seed"], init_spread=r["init_spread"], checkpoint=sm.params.checkpoint)
+require_front(res, "robust")
 nom = on_conditions(nom_front[names].to_dict("records"), conditions, sm.params.model,
                     sm.params.criteria, sm.threads, r["t_max"])
 nom = nom.join(nom_front[names + ["x_f", "lambda_max"]].reset_index(drop=True))

@@ -128,6 +128,17 @@ def secondary_table(criteria: pd.DataFrame, designs=None, tolerance: float = 0.1
                                        "excess_pct", "z", "two_sided"])
 
 
+def statement_counts(reference: Reference = PAPER) -> tuple[int, int]:
+    """How many statements :func:`secondary_table` checks for ``reference``, and how many
+    published designs have feasibility rows (what group B's limits can ask at most)."""
+    n = sum(f"{q}0" in reference.references for q in SECTION33)
+    designs = [d for d in published_designs(reference) if d["table"] != 2]
+    for d in designs:
+        n += len(SECTION514) if d["table"] in (4, 5, 6) and reference.is_paper else 0
+        n += 3 + (d["table"] != 7)
+    return n, len(designs)
+
+
 def _tolerance(design: dict, quantity: str, tol: dict) -> float:
     return tol["table2"] if design["table"] == 2 else tol[quantity]
 
