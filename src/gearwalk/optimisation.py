@@ -41,7 +41,7 @@ from .io import read_json, write_json
 from .paper import OPTIMA, PAPER, Reference
 from .performance import CRITERIA
 from .progress import Progress
-from .simulation import simulate_batch
+from .simulation import batch_columns
 
 log = logging.getLogger(__name__)
 
@@ -177,29 +177,51 @@ def constraint_limit(c: dict, ref: dict) -> float:
     return c["max"] * ref[f"{c['of']}0"] if c.get("of") else float(c["max"])
 
 
-def constraint_values(df: pd.DataFrame, ref: dict, constraints=PAPER_CONSTRAINTS) -> np.ndarray:
+def constraint_values(df, ref: dict, constraints=PAPER_CONSTRAINTS) -> np.ndarray:
     """Normalised constraints ``g = value / limit - 1`` (n x m); ``+inf`` for failed runs
-    and where it is not defined."""
-    G = np.empty((len(df), len(constraints)))
+    and where it is not defined. ``df``: a DataFrame or a ``{column: array}`` mapping."""
+    status = np.asarray(df["status"])
+    G = np.empty((len(status), len(constraints)))
     for i, c in enumerate(constraints):
-        G[:, i] = df[c["criterion"]].to_numpy(dtype=float) / constraint_limit(c, ref) - 1.0
-    G[df["status"].to_numpy() != "ok"] = np.inf
+        G[:, i] = np.asarray(df[c["criterion"]], dtype=float) / constraint_limit(c, ref) - 1.0
+    G[status != "ok"] = np.inf
     G[np.isnan(G)] = np.inf  # 0 / 0 (a limit of 0): not met
     return G
 
 
 def evaluate(problem: Problem, U, stage: str) -> pd.DataFrame:
     """Simulate unit-cube points ``U`` and record them (variables, criteria, g, F)."""
+    return evaluate_arrays(problem, U, stage)[0]
+
+
+def evaluate_arrays(problem: Problem, U, stage: str) -> tuple:
+    """:func:`evaluate`, with the arrays it computed: ``(record, objective, G)``, the
+    objective over its baseline value and the normalised constraints (what a one-run step
+    of a search needs, without reading them back from the record)."""
     X = problem.to_physical(U)
     over = [dict(zip(problem.names, map(float, x))) for x in X]
-    df = simulate_batch(over, base=problem.base, settings=problem.settings, model=None, with_inputs=False,
-                        threads=problem.threads)
-    G = constraint_values(df, problem.references, problem.constraints)
-    objective = df[problem.objective].to_numpy() / problem.references[f"{problem.objective}0"]
-    return record(problem, X, df, G, objective, stage)
+    cols = batch_columns(over, base=problem.base, settings=problem.settings, model=None,
+                         threads=problem.threads)
+    if cols is None:
+        cols = {c: np.empty(0) for c in (*CRITERIA, "steps", "run_time")}
+        cols["status"] = np.empty(0, dtype=object)
+    G = constraint_values(cols, problem.references, problem.constraints)
+    objective = cols[problem.objective] / problem.references[f"{problem.objective}0"]
+    return record(problem, X, cols, G, objective, stage), objective, G
 
 
-def record(problem, X, table: pd.DataFrame, G: np.ndarray, objective: np.ndarray, stage: str,
+def _evaluations_so_far(problem) -> int:
+    """``sum(len(r) for r in problem.records)``, counted on from the last call (the sum over
+    hundreds of one-run records cost more than a run)."""
+    k, total = getattr(problem, "_counted", (0, 0))
+    if k > len(problem.records):  # the records were cleared (a restarted NSGA-II)
+        k, total = 0, 0
+    total += sum(len(r) for r in problem.records[k:])
+    problem._counted = (len(problem.records), total)
+    return total
+
+
+def record(problem, X, table, G: np.ndarray, objective: np.ndarray, stage: str,
            status=None) -> pd.DataFrame:
     """Record evaluations in ``problem.records`` and return them.
 
@@ -212,10 +234,13 @@ def record(problem, X, table: pd.DataFrame, G: np.ndarray, objective: np.ndarray
     viol = np.maximum(G, 0.0).sum(axis=1)
     F = objective + problem.penalty * viol
     F[~np.isfinite(F)] = FAILED
-    n = len(table)
+    n = len(X)
     # one constructor call (column by column insertion was a third of a small batch's time)
     cols = {name: X[:, i] for i, name in enumerate(problem.names)}
-    cols.update({c: table[c].to_numpy() for c in table.columns})
+    if isinstance(table, pd.DataFrame):
+        cols.update({c: table[c].to_numpy() for c in table.columns})
+    else:  # a {column: array} mapping (batch_columns)
+        cols.update(table)
     for i, c in enumerate(problem.constraint_names):
         cols[c] = G[:, i]
     cols["feasible"] = np.all(G <= 0.0, axis=1)
@@ -223,7 +248,7 @@ def record(problem, X, table: pd.DataFrame, G: np.ndarray, objective: np.ndarray
         cols["status"] = np.asarray(status)
     cols["penalised"] = F
     cols["stage"] = np.full(n, stage, dtype=object)
-    cols["evaluation"] = np.arange(n) + sum(len(r) for r in problem.records)
+    cols["evaluation"] = np.arange(n) + _evaluations_so_far(problem)
     rec = pd.DataFrame(cols)
     problem.records.append(rec)
     return rec

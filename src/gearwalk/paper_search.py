@@ -40,7 +40,7 @@ import math
 import numpy as np
 from scipy.optimize import minimize
 
-from .optimisation import OptimisationResult, Problem, _best, evaluate
+from .optimisation import OptimisationResult, Problem, _best, evaluate_arrays
 
 log = logging.getLogger(__name__)
 
@@ -78,11 +78,8 @@ class _Merit:
         """Objective and constraints of physical points (inside the bounds)."""
         X = np.atleast_2d(X)
         U = (X - self.lo) / (self.hi - self.lo)
-        rec = evaluate(self.problem, U, self.stage)
+        _, f, G = evaluate_arrays(self.problem, U, self.stage)
         self.evaluations += len(X)
-        f = (rec[self.problem.objective].to_numpy()
-             / self.problem.references[f"{self.problem.objective}0"])
-        G = rec[self.problem.constraint_names].to_numpy(dtype=float)
         return f, G
 
     def value(self, f, G):

@@ -426,11 +426,32 @@ def simulate_batch(overrides_list, base: dict | None = None, settings: dict | No
         parameter set already simulated in this process, whose criteria are taken from the
         memo: the kernel is deterministic). A diverged or unfinished run keeps its row.
     """
-    t_call = time.perf_counter()
     overrides_list = list(overrides_list)  # (a generator is read once)
+    cols = batch_columns(overrides_list, base, settings, threads, model, memo)
+    if cols is None:
+        return pd.DataFrame(columns=[*CRITERIA, "status", "steps", "run_time"])
+    df = pd.DataFrame(cols)
+    if with_inputs:
+        keys = list(dict.fromkeys(k for o in overrides_list for k in o))
+        keys = [k for k in keys if k not in df.columns]
+        inputs = pd.DataFrame([{k: o.get(k) for k in keys} for o in overrides_list],
+                              columns=keys)
+        df = pd.concat([inputs, df], axis=1)
+    return df
+
+
+def batch_columns(overrides_list, base: dict | None = None, settings: dict | None = None,
+                  threads: int | None = None, model: str | None = DEFAULT_SET,
+                  memo: bool = True) -> dict | None:
+    """:func:`simulate_batch` without its DataFrame: ``{column: array}`` of the criteria,
+    ``status`` (an object array), ``steps`` and ``run_time``, in that order; None for no
+    runs. What an optimiser's small batches use (a one-run frame and reading its columns
+    back cost more than the run)."""
+    t_call = time.perf_counter()
+    overrides_list = list(overrides_list)
     rows = [resolve({**(base or {}), **o}, model) for o in overrides_list]
     if not rows:
-        return pd.DataFrame(columns=[*CRITERIA, "status", "steps", "run_time"])
+        return None
     P = np.stack([pack(r) for r in rows])
     _compile_notice()
     sv = settings_vector(settings)
@@ -475,12 +496,5 @@ def simulate_batch(overrides_list, base: dict | None = None, settings: dict | No
     cols["status"] = np.array(STATUS, dtype=object)[status]
     cols["steps"] = steps
     cols["run_time"] = run_time
-    df = pd.DataFrame(cols)
-    if with_inputs:
-        keys = list(dict.fromkeys(k for o in overrides_list for k in o))
-        keys = [k for k in keys if k not in df.columns]
-        inputs = pd.DataFrame([{k: o.get(k) for k in keys} for o in overrides_list],
-                              columns=keys)
-        df = pd.concat([inputs, df], axis=1)
-    return df
+    return cols
 
