@@ -33,7 +33,7 @@ ROOT = Path(__file__).resolve().parents[1]
 # files, formats text or runs simulations and is covered by the workflow tests)
 DECIDING = {
     "gearwalk.identification.targets": ["published_designs", "secondary_table", "_tolerance",
-                                        "residual_table"],
+                                        "residual_table", "statement_counts"],
     "gearwalk.identification.scoring": ["score", "statements_summary", "groups_met",
                                         "fig6_evidence", "_spectrum"],
     "gearwalk.identification.ensemble": ["select_ensemble", "_published_effects",
@@ -42,7 +42,7 @@ DECIDING = {
     "gearwalk.sensitivity": ["_design_matrix", "_fit", "_shares", "_fit_response",
                              "_bootstrap", "contributions", "compare_with_paper"],
     "gearwalk.optimisation": ["references_from", "constraint_limit", "constraint_values",
-                              "record"],
+                              "record", "_evaluations_so_far"],
     "gearwalk.robustness": ["pareto_pick"],
     "gearwalk.report": ["_verdict", "verdicts", "group_verdicts", "robustness_claims",
                         "spread_pick"],
@@ -50,7 +50,8 @@ DECIDING = {
                         "check_case", "regression_terms", "check_identification",
                         "without_removed", "study_model", "check_uncertain", "check_config",
                         "schema_errors", "check_unique", "check_results_dir",
-                        "plausibility_warnings"],
+                        "plausibility_warnings", "check_searches", "model_warnings",
+                        "_plausible", "_all_ranges", "_evidence_warnings"],
 }
 
 

@@ -106,3 +106,34 @@ def test_nsga2_resumes_to_the_same_front(refs, tmp_path):
         assert not np.any(np.all(F <= F[i], axis=1) & np.any(F < F[i], axis=1))
     assert (full.front[["g_A_lambda", "g_A_lambda_hf", "g_A_Mb_hf", "g_x_f"]] <= 0).all().all()
     assert full.front["feasible"].all()  # the front's feasible is NSGA-II's own constraints
+
+
+def test_record_numbers_evaluations_on_and_takes_arrays_or_frames():
+    # the numbering is counted on from the last call (no sum over every record), and starts
+    # again when the records are cleared (a restarted NSGA-II); a {column: array} mapping
+    # (batch_columns) records the same row as its DataFrame
+    import pandas as pd
+
+    from gearwalk.optimisation import constraint_values, record
+
+    refs = {"x_f0": 400.0, "lambda_max0": 0.1}
+    pr = Problem({"K_p": [10.0, 2000.0]}, {}, refs,
+                 constraints=({"criterion": "x_f", "max": 1.0, "of": "x_f"},))
+    cols = {"x_f": np.array([380.0, 420.0]), "lambda_max": np.array([0.05, 0.08]),
+            "status": np.array(["ok", "ok"], dtype=object)}
+    G = constraint_values(cols, refs, pr.constraints)
+    assert G[:, 0] == pytest.approx([-0.05, 0.05])
+    a = record(pr, np.array([[100.0], [200.0]]), cols, G, cols["lambda_max"] / 0.1, "s")
+    b = record(pr, np.array([[100.0], [200.0]]), pd.DataFrame(cols), G,
+               cols["lambda_max"] / 0.1, "s")
+    assert list(a["evaluation"]) == [0, 1] and list(b["evaluation"]) == [2, 3]
+    pd.testing.assert_frame_equal(a.drop(columns="evaluation"), b.drop(columns="evaluation"))
+    assert list(a["feasible"]) == [True, False]
+    pr.records.clear()
+    c = record(pr, np.array([[300.0]]), {k: v[:1] for k, v in cols.items()}, G[:1],
+               cols["lambda_max"][:1], "s")
+    assert list(c["evaluation"]) == [0]
+    # a limit of 0 (a reference amplitude of 0): 0 / 0 is not met, never NaN
+    G0 = constraint_values({"x_f": np.array([0.0]), "status": np.array(["ok"], dtype=object)},
+                           {"x_f0": 0.0}, pr.constraints)
+    assert np.isposinf(G0[0, 0])

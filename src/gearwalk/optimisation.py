@@ -182,8 +182,10 @@ def constraint_values(df, ref: dict, constraints=PAPER_CONSTRAINTS) -> np.ndarra
     and where it is not defined. ``df``: a DataFrame or a ``{column: array}`` mapping."""
     status = np.asarray(df["status"])
     G = np.empty((len(status), len(constraints)))
-    for i, c in enumerate(constraints):
-        G[:, i] = np.asarray(df[c["criterion"]], dtype=float) / constraint_limit(c, ref) - 1.0
+    with np.errstate(divide="ignore", invalid="ignore"):  # a limit of 0: handled below
+        for i, c in enumerate(constraints):
+            G[:, i] = (np.asarray(df[c["criterion"]], dtype=float) / constraint_limit(c, ref)
+                       - 1.0)
     G[status != "ok"] = np.inf
     G[np.isnan(G)] = np.inf  # 0 / 0 (a limit of 0): not met
     return G
