@@ -62,6 +62,13 @@ CONFIG_CASES = [
      "optimisation.pattern_search.min_step: value 0.5 is not below initial_step 0.25"),
     ("uncertain.pattern_search", {"initial_step": 0.1, "min_step": 0.1, "max_evaluations": 10},
      "uncertain.pattern_search.min_step: value 0.1 is not below initial_step 0.1"),
+    # a NaN passes every minimum and maximum of the schema (its comparisons are false): it
+    # crashed the sensitivity stage, and an x_f limit of NaN made every design infeasible
+    ("sensitivity.confidence", float("nan"), "sensitivity.confidence: value nan is not a "
+                                             "finite number"),
+    ("nsga2.x_f_limit", float("nan"), "nsga2.x_f_limit: value nan is not a finite number"),
+    ("uncertain.k", float("inf"), "uncertain.k: value inf is not a finite number"),
+    ("nsga2.variables", {"K_p": [10.0, float("nan")]}, "nsga2.variables.K_p[1]: value nan"),
     # a folder os.access calls writable (as root) where no file can be made
     ("results_dir", "/proc/gearwalk_results", "results_dir: value '/proc/gearwalk_results' "
                                               "cannot be written"),

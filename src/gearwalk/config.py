@@ -285,6 +285,23 @@ def check_searches(config: dict) -> None:
                               "poll; allowed: 0 < min_step < initial_step")
 
 
+def check_finite(value, key: str = "") -> None:
+    """Every number of the config finite: a NaN passes the schema's minimum and maximum
+    (every comparison with it is false) and an infinity most of them, then crashes a stage
+    or runs on nonsense. Raises :class:`ConfigError` naming the first one's key."""
+    import math
+
+    if isinstance(value, dict):
+        for k, v in value.items():
+            check_finite(v, f"{key}.{k}" if key else str(k))
+    elif isinstance(value, (list, tuple)):
+        for i, v in enumerate(value):
+            check_finite(v, f"{key}[{i}]")
+    elif isinstance(value, float) and not math.isfinite(value):
+        raise ConfigError(f"{key}: value {value} is not a finite number; allowed: a finite "
+                          "number (null where the key allows none)")
+
+
 def check_start(key: str, start: dict, ranges: dict, what: str) -> None:
     """Start values name parameters of ``ranges`` (``what`` they are) and lie in their range."""
     for k, v in start.items():
@@ -419,6 +436,7 @@ def check_config(config: dict) -> None:
     value; NSGA-II's ``t_max`` beyond brake onset; runways and sink speeds valid; the
     figure design one of the designs; the identification's forms and ensemble.
     """
+    check_finite(config)
     raw_forms = (config.get("identification") or {}).get("forms")
     config = without_removed(config)
     if config.get("optimisation") is not None and not config["optimisation"].get("cases"):
