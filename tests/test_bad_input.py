@@ -69,6 +69,14 @@ CONFIG_CASES = [
     ("nsga2.x_f_limit", float("nan"), "nsga2.x_f_limit: value nan is not a finite number"),
     ("uncertain.k", float("inf"), "uncertain.k: value inf is not a finite number"),
     ("nsga2.variables", {"K_p": [10.0, float("nan")]}, "nsga2.variables.K_p[1]: value nan"),
+    # a oneOf's fault named where it is ("is not valid under any of the given schemas" said
+    # nothing)
+    ("optimisation.cases.feedback.constraints", [{"criterion": "x_f", "max": 0.0, "of": "x_f"}],
+     "optimisation.cases.feedback.constraints.0.max: 0.0 is less than or equal to the "
+     "minimum of 0"),
+    # '~' is not expanded (a folder named '~' appeared); the package's own folders
+    ("results_dir", "~/gw", "results_dir: value '~/gw' starts with '~'"),
+    ("results_dir", str(ROOT / "src" / "r"), "the workflow's own files"),
     # a folder os.access calls writable (as root) where no file can be made
     ("results_dir", "/proc/gearwalk_results", "results_dir: value '/proc/gearwalk_results' "
                                               "cannot be written"),
@@ -392,6 +400,59 @@ def test_reference_data_values_are_checked(tmp_path, text, needle):
     cfg = config_with("reference_data", str(f))  # the workflow refuses it at start
     with pytest.raises(ConfigError, match="reference_data"):
         check_config(cfg)
+
+
+def test_paper_references_need_them_in_the_reference_file(tmp_path):
+    # an empty reference file with references: paper recorded source 'paper' beside our own
+    # baseline's x_f0, A_lambda_max0 and A_Mb_max0
+    from gearwalk.config import plausibility_warnings
+
+    f = tmp_path / "ref.yaml"
+    f.write_text("{}\n")
+    cfg = config_with("reference_data", str(f))
+    check_config(cfg)  # references: self
+    assert any("holds no table2, references, table3, optima or table7" in m
+               for m in plausibility_warnings(cfg))
+    cfg["optimisation"]["references"] = "paper"
+    with pytest.raises(ConfigError, match=r"optimisation.references: value 'paper', but the "
+                                          r"reference data .* has no x_f0, A_lambda_max0"):
+        check_config(cfg)
+
+
+def test_a_brake_pressure_no_brake_has_is_warned_about():
+    from gearwalk.config import plausibility_warnings
+
+    w = plausibility_warnings(config_with("model.P_m", 1.0e6))
+    assert any(m.startswith("model.P_m: value 1e+06 is outside 5-40") for m in w), w
+
+
+@pytest.mark.parametrize("name,needle", [
+    ("../../evil", "is not a set name"),
+    ("identified", "is a set the package has already"),
+])
+def test_adopt_set_refuses_paths_and_shipped_names(tmp_path, capsys, name, needle):
+    from gearwalk import sets
+    from gearwalk.cli import main
+
+    before = sorted(p.name for p in sets._folder().iterdir())
+    f = tmp_path / "mine.yaml"
+    sets.load("identified").write(f)  # a valid set file (based on table2_calibration)
+    assert main(["adopt-set", str(f), "--name", name]) == 2
+    assert needle in capsys.readouterr().err
+    assert sorted(p.name for p in sets._folder().iterdir()) == before  # nothing written
+
+
+def test_adopt_set_refuses_a_base_chain_back_to_itself(tmp_path, capsys):
+    # a set named table2_calibration on base table2_calibration made every later simulate
+    # end in a RecursionError
+    from gearwalk import sets
+    from gearwalk.cli import main
+
+    f = tmp_path / "mine.yaml"
+    ps = sets.load("identified")
+    sets.write(f, "identified", "loop", ps.own, ps.sources, base="identified")
+    assert main(["adopt-set", str(f), "--force"]) == 2
+    assert "base chain identified comes back to it" in capsys.readouterr().err
 
 
 def test_a_reference_file_that_is_no_mapping_is_named(tmp_path):

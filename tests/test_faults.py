@@ -173,3 +173,40 @@ def test_a_result_copied_over_another_is_deleted_at_workflow_start(tmp_path):
     assert "b/optimum.json: holds the result written as 'a/optimum.json'" in msgs[1]
     assert (chunks / "chunk_0.parquet").exists() and not (chunks / "chunk_1.parquet").exists()
     assert a.exists() and not b.exists()
+
+
+def test_workflow_start_catches_foreign_parquet_csv_edits_restored_mtimes_and_directories(
+        tmp_path):
+    # the second audit's: a pandas-written Parquet in place of a result passed (no name to
+    # check); an edited CSV went unnoticed; an edit whose mtime was restored hid behind the
+    # cache of files found good; a directory named like a result crashed the check; a dry
+    # run deleted what it found
+    import os
+
+    from gearwalk.io import write_csv
+
+    df = pd.DataFrame({"x_f": [460.0, 470.0]})
+    res = tmp_path / "robust" / "front.parquet"
+    write_parquet(df, res)
+    table = tmp_path / "robust" / "picks.csv"
+    write_csv(df, table, index=False)
+    opt = tmp_path / "opt" / "a" / "optimum.json"
+    write_json({"variables": {"K_p": 1.0}}, opt)
+    assert verify_results(tmp_path) == []
+    df.to_parquet(res)  # foreign: no gearwalk metadata
+    table.write_text(table.read_text().replace("460", "461"))
+    st = opt.stat()
+    opt.write_text(opt.read_text().replace('"K_p": 1.0', '"K_p": 2.0'))
+    os.utime(opt, ns=(st.st_atime_ns, st.st_mtime_ns))  # same size, same mtime
+    msgs = sorted(verify_results(tmp_path, delete=False))  # a dry run: says, deletes nothing
+    assert len(msgs) == 3 and all("would be deleted" in m for m in msgs), msgs
+    assert res.exists() and table.exists() and opt.exists()
+    msgs = sorted(verify_results(tmp_path))
+    assert "optimum.json: content does not match its digest" in msgs[0]
+    assert "front.parquet: no gearwalk metadata" in msgs[1]
+    assert "picks.csv: content does not match its digest" in msgs[2]
+    assert not res.exists() and not table.exists() and not opt.exists()
+    (tmp_path / "u" / "optimum.json").mkdir(parents=True)
+    with pytest.raises(ResultFileError, match=r"optimum.json: a directory \(or pipe\) where a "
+                                              r"result file belongs"):
+        verify_results(tmp_path)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -260,7 +261,21 @@ def _cmd_adopt(args) -> int:
 
     ps = sets.read(args.path)  # checked: known parameters, allowed values, every source
     name = args.name or ps.name
+    if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name):
+        raise CliError(f"--name: value {name!r} is not a set name; allowed: letters, digits "
+                       "and _ (not starting with a digit): the set's file name in the package")
+    chain, b = [], ps.base  # the bases under it: itself among them would never resolve
+    while b is not None and b not in chain:
+        chain.append(b)
+        b = sets.load(b).base if b != name else None
+    if name in chain:
+        raise CliError(f"--name: value {name!r}: the set's base chain {' -> '.join(chain)} "
+                       "comes back to it (it would never resolve); allowed: another name, or "
+                       "another base")
     dest = sets._folder() / f"{name}.yaml"
+    if name in sets.available() and not args.force:
+        raise CliError(f"--name: value {name!r} is a set the package has already ({dest}); "
+                       "allowed: another name, or --force to replace it")
     if not os.access(dest.parent, os.W_OK):
         raise CliError(f"cannot write {dest} (permission denied): adopt in a source checkout")
     shutil.copyfile(args.path, dest)
@@ -368,6 +383,8 @@ def main(argv=None) -> int:
                          "the package")
     ap_.add_argument("path")
     ap_.add_argument("--name", help="the set's name (default: the file's name: field)")
+    ap_.add_argument("--force", action="store_true",
+                     help="replace a set of that name the package has already")
     cp = sub.add_parser("compare", help="two saved runs (simulate --out) side by side: "
                         "criteria, differing parameters, an overlay plot")
     cp.add_argument("a")

@@ -35,6 +35,12 @@ def schema_errors(config: dict, schema_path) -> list[str]:
     for e in sorted(jsonschema.Draft202012Validator(schema).iter_errors(config),
                     key=lambda e: list(map(str, e.absolute_path))):
         where = ".".join(map(str, e.absolute_path)) or "config"
+        if e.context:  # oneOf/anyOf: "is not valid under any of the given schemas" says
+            best = max(e.context, key=lambda c: (len(c.absolute_path),  # nothing; name the
+                                                 c.validator != "type"))  # deepest fault
+            sub = ".".join(map(str, best.absolute_path)) or where
+            out.append(f"{sub}: {best.message}")
+            continue
         out.append(f"{where}: {e.message}")
     return out
 
@@ -137,6 +143,18 @@ def check_results_dir(value, probe: bool = True) -> None:
     from pathlib import Path
 
     p = Path(str(value))
+    if str(value).startswith("~"):
+        raise ConfigError(f"results_dir: value {str(value)!r} starts with '~', which Snakemake "
+                          "does not expand (a folder named '~' would be made here); allowed: "
+                          "the path written out")
+    here = p.resolve()
+    src = Path(__file__).resolve().parents[1]  # the package's source (src/ of a checkout)
+    for inside in (src, *(Path.cwd() / d for d in ("workflow", "config", ".snakemake"))):
+        inside = inside.resolve()
+        if here == inside or inside in here.parents:
+            raise ConfigError(f"results_dir: value {str(value)!r} lies in {str(inside)!r}, "
+                              "the workflow's own files; allowed: a folder of its own (e.g. "
+                              "results_mine)")
     if p.exists() and not p.is_dir():
         raise ConfigError(f"results_dir: value {str(value)!r} is an existing file; allowed: a "
                           "folder, or a path where one can be made")
@@ -167,6 +185,7 @@ PLAUSIBLE = {
     "t_max": (0.0, 300.0, "a landing stops within a minute or two"),
     "g": (9.7, 9.9, "the gravitational acceleration at the Earth's surface is 9.78-9.83 m/s^2"),
     "R_w": (0.2, 1.0, "main-gear tyres of transport aircraft are 0.3-0.7 m in radius"),
+    "P_m": (5.0, 40.0, "aircraft brake systems work at up to about 21 MPa (3000 psi)"),
 }
 
 
@@ -242,6 +261,10 @@ def _evidence_warnings(config: dict) -> list[str]:
         ref = load_reference(config.get("reference_data"))
     except (ValueError, OSError):
         return out  # check_config names the fault
+    if config.get("reference_data") and not any(
+            (ref.table2, ref.references, ref.table3, ref.optima, ref.table7)):
+        out.append(f"reference_data: {config['reference_data']!r} holds no table2, "
+                   "references, table3, optima or table7: nothing is compared with it")
     n_statements, n_designs = statement_counts(ref)
     limits = (((config.get("identification") or {}).get("evidence") or {}).get("limits")
               or {})
@@ -450,12 +473,18 @@ def check_config(config: dict) -> None:
     if config.get("uncertain"):
         check_uncertain(config["uncertain"], config, model)
     if config.get("reference_data"):
-        from .paper import load_reference
+        from .paper import REFERENCES, load_reference
 
         try:
-            load_reference(config["reference_data"])
+            ref = load_reference(config["reference_data"])
         except (ValueError, OSError) as exc:
             raise ConfigError(str(exc)) from None
+        missing = [k for k in REFERENCES if k not in ref.references]
+        if (config.get("optimisation") or {}).get("references") == "paper" and missing:
+            raise ConfigError(f"optimisation.references: value 'paper', but the reference data "
+                              f"{config['reference_data']!r} has no {', '.join(missing)} "
+                              "(its references section); allowed: 'self' (our baseline's), or "
+                              "a reference file with them")
     try:
         settings = settings_vector(config.get("criteria"))
     except ValueError as exc:

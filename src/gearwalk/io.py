@@ -232,15 +232,32 @@ RESULT_JSON = frozenset({"optimum.json", "paper_optimiser.json", "result.json", 
 VERIFIED = ".verified.json"  # size and modification time of the files found good
 
 
-def verify_results(folder) -> list[str]:
+def _csv_digest_path(path) -> Path:
+    """The hidden file beside a CSV result that holds the SHA-256 of its bytes."""
+    path = Path(path)
+    return path.with_name(f".{path.name}.sha256")
+
+
+def verify_results(folder, delete: bool = True) -> list[str]:
     """Check every result under ``folder`` and delete each one that fails, so that the
     workflow makes it again (with what depends on it); returns the messages.
 
     A JSON result (:data:`RESULT_JSON`, or any JSON with a provenance block) must be valid
     JSON whose content matches its digest (:func:`read_json`); a Parquet file must pass its
-    page checksums and digest (:func:`read_parquet`). Files found good are recorded by size
-    and modification time in ``folder/.verified.json`` and not read again until they change
-    (a start of the workflow stays cheap).
+    page checksums and digest (:func:`read_parquet`) and carry gearwalk's metadata (every
+    Parquet file of the results is the workflow's); a CSV table must match the digest
+    written beside it; each must be found under the name it was written under. Files found
+    good are recorded by size, modification and change time and inode in
+    ``folder/.verified.json`` and not read again until one of these changes (a start of the
+    workflow stays cheap; restoring a modification time after an edit changes the change
+    time). With ``delete`` False (a dry run) nothing is deleted or written: the messages say
+    what would be.
+
+    Raises
+    ------
+    ResultFileError
+        When a directory or pipe sits where a result file belongs (not deleted: it may hold
+        anything).
     """
     folder = Path(folder)
     try:
@@ -248,18 +265,22 @@ def verify_results(folder) -> list[str]:
         seen = seen if isinstance(seen, dict) else {}
     except (OSError, ValueError):
         seen = {}
-    out, good = [], {}
-    files = sorted([*folder.rglob("*.json"), *folder.rglob("*.parquet")])
+    out, good, blocked = [], {}, []
+    files = sorted([*folder.rglob("*.json"), *folder.rglob("*.parquet"), *folder.rglob("*.csv")])
     for f in files:
         rel = f.relative_to(folder)
         if any(part.startswith(".") for part in rel.parts) or f.name.endswith(".units.json"):
             continue
+        if not f.is_file():
+            blocked.append(str(f))
+            continue
         try:
             st = f.stat()
-            sig = [st.st_size, st.st_mtime_ns]
+            sig = [st.st_size, st.st_mtime_ns, st.st_ctime_ns, st.st_ino]
             if seen.get(str(rel)) == sig:
                 good[str(rel)] = sig
                 continue
+            written = None
             if f.suffix == ".json":
                 text = f.read_text()
                 if JSON_KEY not in text:
@@ -270,20 +291,39 @@ def verify_results(folder) -> list[str]:
                 read_json(f)
                 prov = json.loads(text).get(JSON_KEY)
                 written = prov.get("file") if isinstance(prov, dict) else None
+            elif f.suffix == ".csv":
+                side = _csv_digest_path(f)
+                if not side.is_file():
+                    continue  # written before CSVs had digests, or not ours
+                if hashlib.sha256(f.read_bytes()).hexdigest() != side.read_text().strip():
+                    raise ResultFileError(f"{f}: content does not match its digest (edited "
+                                          "or corrupted)")
             else:
-                written = read_parquet(f).attrs.get("file")
+                attrs = read_parquet(f).attrs
+                if "digest" not in attrs:
+                    raise ResultFileError(f"{f}: no gearwalk metadata (not written by the "
+                                          "workflow, or its metadata was stripped)")
+                written = attrs.get("file")
             if written is not None and written != result_name(f):
                 raise ResultFileError(f"{f}: holds the result written as {written!r} (a copy "
                                       "of another result)")
             good[str(rel)] = sig
         except (ResultFileError, OSError) as exc:
+            if not delete:
+                out.append(f"{exc}: would be deleted and made again (a dry run)")
+                continue
             out.append(f"{exc}: deleted, to be made again")
             f.unlink(missing_ok=True)
-    try:
-        with atomic_path(folder / VERIFIED) as tmp:
-            tmp.write_text(json.dumps(good, sort_keys=True) + "\n")
-    except OSError:
-        pass  # a read-only results folder: verified again next time
+    if blocked:
+        raise ResultFileError(f"{', '.join(blocked)}: a directory (or pipe) where a result "
+                              "file belongs; allowed: a file (remove it, the workflow makes "
+                              "the result again)")
+    if delete:
+        try:
+            with atomic_path(folder / VERIFIED) as tmp:
+                tmp.write_text(json.dumps(good, sort_keys=True) + "\n")
+        except OSError:
+            pass  # a read-only results folder: verified again next time
     return out
 
 
@@ -310,9 +350,13 @@ def csv_units(columns) -> dict:
 
 def write_csv(df: pd.DataFrame, path, **kw) -> None:
     """Write a CSV atomically, with its columns' units beside it in ``<name>.units.json``
-    (``{column: unit}``; what the table's readers need and a CSV header cannot hold)."""
+    (``{column: unit}``; what the table's readers need and a CSV header cannot hold) and the
+    SHA-256 of its bytes in the hidden ``.<name>.csv.sha256`` (:func:`verify_results`)."""
     with atomic_path(path) as tmp:
         df.to_csv(tmp, **kw)
+        digest = hashlib.sha256(tmp.read_bytes()).hexdigest()
+    with atomic_path(_csv_digest_path(path)) as tmp:  # checked at workflow start
+        tmp.write_text(digest + "\n")
     cols = list(df.columns) + ([df.index.name] if kw.get("index", True) and df.index.name
                                else [])
     units = csv_units(cols)

@@ -14,7 +14,7 @@ from gearwalk.config import (
     study_model,
     without_removed,
 )
-from gearwalk.io import verify_results
+from gearwalk.io import ResultFileError, verify_results
 
 min_version("9.0")
 
@@ -39,9 +39,15 @@ for _msg in plausibility_warnings(config):
 RESULTS = config.get("results_dir", "results").rstrip("/")
 # a JSON result that was edited, truncated or corrupted is named and deleted here, so that
 # the run makes it again (as a DOE chunk that fails its checks)
+# a dry run says what it would delete, and deletes nothing (workflow.dryrun is not set yet
+# while the Snakefile is read; the output settings are)
+_DRYRUN = bool(getattr(workflow.output_settings, "dryrun", False) or workflow.dryrun)
 if Path(RESULTS).is_dir():
-    for _msg in verify_results(RESULTS):
-        print(f"gearwalk: {_msg}", file=sys.stderr)
+    try:
+        for _msg in verify_results(RESULTS, delete=not _DRYRUN):
+            print(f"gearwalk: {_msg}", file=sys.stderr)
+    except ResultFileError as exc:
+        raise WorkflowError(f"results error: {exc}")
 # the numbers compared with: the paper's (built in) or a file of the user's own
 REFERENCE = [config["reference_data"]] if config.get("reference_data") else []
 ENV = "../envs/gearwalk.yaml"
