@@ -566,3 +566,19 @@ def test_doe_size_and_unknown_range_messages():
         check_config(config_with("doe.ranges", {"K_q": [1.0, 2.0]}))
     assert str(exc.value).startswith("doe.ranges.K_q: unknown parameter 'K_q'; allowed: l0, l1, ")
     assert ", runway" not in str(exc.value)  # choices are no ranges
+
+
+def test_plausibility_bounds_are_inclusive_and_every_section_is_read():
+    # pins the mutants that survived: each limit itself is plausible, an absent section is
+    # none, the uncertain stage's sink speeds are read as the robustness stage's
+    from gearwalk.config import model_warnings, plausibility_warnings
+
+    assert plausibility_warnings({}) == []
+    assert model_warnings({"sink_speed": 3.7, "v_0": 80.0, "v_stop": 40.0}) == []
+    w = model_warnings({"sink_speed": 3.71, "v_0": 80.0, "v_stop": 40.5}, prefix="")
+    assert [m.split(":")[0] for m in w] == ["sink_speed", "v_stop"]
+    assert "the stop ends while the aircraft is still fast (x_f is not a stopping distance)" \
+        in w[1]
+    w = plausibility_warnings({"uncertain": {"sink_speeds": [0.5, 9.0]}})
+    assert w == ["uncertain.sink_speeds: value 9 is outside 0-3.7 (the certification limit "
+                 "sink speed is 3.05 m/s (10 ft/s))"]
