@@ -222,6 +222,17 @@ def test_a_baseline_braked_for_less_than_one_stft_window_is_refused():
         run_baseline({"v_stop": 76.0})
 
 
+@pytest.mark.parametrize("over,needle", [
+    ({"runway": "frictionless"}, "on a frictionless runway no brake can stop it"),
+    ({"P_m": 1.0e6}, "hardly slowed since brake onset"),  # the audit's: it blamed t_max
+])
+def test_a_baseline_that_cannot_brake_names_the_brake_not_t_max(over, needle):
+    from gearwalk.validation import run_baseline
+
+    with pytest.raises(ValueError, match=needle):
+        run_baseline(over)
+
+
 def test_a_baseline_that_does_not_stop_is_refused_by_the_validation():
     # its unfinished x_f would become every stage's x_f0
     from gearwalk.validation import run_baseline

@@ -15,6 +15,7 @@ import pandas as pd
 
 from .io import read_json, write_json
 from .paper import PAPER, Reference
+from .parameters import RUNWAYS
 from .performance import settings_vector
 from .simulation import SimulationResult, simulate
 
@@ -76,9 +77,24 @@ def run_baseline(model: dict, settings: dict | None = None) -> tuple[SimulationR
     """
     result = simulate(model, model=None)
     if result.status != "ok":
-        t_end = float(result.to_frame()["t"].iloc[-1])
-        hint = {"t_max": f"it is still rolling at model.t_max = {result.params['t_max']:g} s; "
-                         "allowed: a t_max it stops within",
+        frame = result.to_frame()
+        t_end = float(frame["t"].iloc[-1])
+        v_end = float(frame["v_f"].iloc[-1])
+        rolling = (f"it is still rolling at {v_end:.1f} m/s at model.t_max = "
+                   f"{result.params['t_max']:g} s")
+        if RUNWAYS[result.params["runway"]][0] <= 0.0:
+            rolling += ": on a frictionless runway no brake can stop it; allowed: a runway "
+            rolling += "with friction (dry, wet, icy)"
+        elif (result.params["v_0"] - v_end) < 0.2 * RUNWAYS[result.params["runway"]][0] * \
+                result.params["g"] * max(t_end - result.params["t_brake"], 1.0e-9):
+            # decelerating at less than a fifth of what the runway's friction allows
+            rolling += (" and has hardly slowed since brake onset (from v_0 = "
+                        f"{result.params['v_0']:g} m/s): a brake or friction setting that does "
+                        "not brake (P_m, the brake lines, the runway) more likely than a short "
+                        "t_max; allowed: a model that brakes, and a t_max it stops within")
+        else:
+            rolling += "; allowed: a t_max it stops within"
+        hint = {"t_max": rolling,
                 "diverged": "the gear diverged (lambda > 1 rad); allowed: a model whose "
                             "baseline stops",
                 "no_braking": "it stopped before brake onset (model.t_brake, v_stop)"}
