@@ -136,10 +136,10 @@ def check_unique(key: str, values) -> None:
                           "entry once")
 
 
-def check_results_dir(value, probe: bool = True) -> None:
+def check_results_dir(value) -> None:
     """``results_dir``: a folder (or a path that can become one), not a file, where this
-    user can write (with ``probe``, a file is made and removed in it, or in the nearest
-    existing folder above it)."""
+    user can write (a file is made and removed in it, or in the nearest existing folder
+    above it)."""
     from pathlib import Path
 
     p = Path(str(value))
@@ -162,7 +162,7 @@ def check_results_dir(value, probe: bool = True) -> None:
     if parent is not None and not parent.is_dir():
         raise ConfigError(f"results_dir: value {str(value)!r} lies under the file "
                           f"{str(parent)!r}; allowed: a folder path")
-    if parent is not None and probe:  # os.access says yes under /proc as root: try it
+    if parent is not None:  # os.access says yes under /proc as root: try it
         import os
         import tempfile
 
@@ -217,22 +217,17 @@ def plausibility_warnings(config: dict) -> list[str]:
     expected: the model's, the robustness and uncertain sink speeds, each end of a
     searched range, ``v_stop`` near ``v_0``, evidence limits beyond the reference's
     statements. Empty when nothing is suspicious."""
-    model = study_model(config.get("model"))
-    out = model_warnings(model)
-
-    def check(key, name, v):
-        out.extend(_plausible(key, name, v))
-
+    config = without_removed(config)
+    out = model_warnings(study_model(config.get("model")))
     for sec in ("robustness", "uncertain"):
         for v in (config.get(sec) or {}).get("sink_speeds", []):
-            check(f"{sec}.sink_speeds", "sink_speed", v)
-    for key, ranges in _all_ranges(without_removed(config)):  # each end of a searched range
+            out += _plausible(f"{sec}.sink_speeds", "sink_speed", v)
+    for key, ranges in _all_ranges(config):  # each end of a searched range
         for name, ends in (ranges or {}).items():
             if name in PLAUSIBLE and isinstance(ends, (list, tuple)):
                 for v in ends:
-                    check(f"{key}.{name}", name, v)
-    out += _evidence_warnings(config)
-    return out
+                    out += _plausible(f"{key}.{name}", name, v)
+    return out + _evidence_warnings(config)
 
 
 def _all_ranges(config: dict):
@@ -247,7 +242,7 @@ def _all_ranges(config: dict):
 
 
 def _evidence_warnings(config: dict) -> list[str]:
-    """Evidence limits set beyond what the reference holds (capped: every statement must
+    """(Of a config without its removed cases and forms.) Evidence limits set beyond what the reference holds (capped: every statement must
     hold; the paper's own limits are capped silently on a reference of fewer statements),
     and the reference's optima that are no optimisation case of the config (identification
     targets only, not compared)."""
@@ -256,7 +251,6 @@ def _evidence_warnings(config: dict) -> list[str]:
     from .paper import load_reference
 
     out = []
-    config = without_removed(config)
     try:
         ref = load_reference(config.get("reference_data"))
     except (ValueError, OSError):

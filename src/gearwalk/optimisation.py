@@ -204,9 +204,6 @@ def evaluate_arrays(problem: Problem, U, stage: str) -> tuple:
     over = [dict(zip(problem.names, map(float, x))) for x in X]
     cols = batch_columns(over, base=problem.base, settings=problem.settings, model=None,
                          threads=problem.threads)
-    if cols is None:
-        cols = {c: np.empty(0) for c in (*CRITERIA, "steps", "run_time")}
-        cols["status"] = np.empty(0, dtype=object)
     G = constraint_values(cols, problem.references, problem.constraints)
     objective = cols[problem.objective] / problem.references[f"{problem.objective}0"]
     return record(problem, X, cols, G, objective, stage), objective, G

@@ -427,10 +427,9 @@ def simulate_batch(overrides_list, base: dict | None = None, settings: dict | No
         memo: the kernel is deterministic). A diverged or unfinished run keeps its row.
     """
     overrides_list = list(overrides_list)  # (a generator is read once)
-    cols = batch_columns(overrides_list, base, settings, threads, model, memo)
-    if cols is None:
+    if not overrides_list:
         return pd.DataFrame(columns=[*CRITERIA, "status", "steps", "run_time"])
-    df = pd.DataFrame(cols)
+    df = pd.DataFrame(batch_columns(overrides_list, base, settings, threads, model, memo))
     if with_inputs:
         keys = list(dict.fromkeys(k for o in overrides_list for k in o))
         keys = [k for k in keys if k not in df.columns]
@@ -442,16 +441,16 @@ def simulate_batch(overrides_list, base: dict | None = None, settings: dict | No
 
 def batch_columns(overrides_list, base: dict | None = None, settings: dict | None = None,
                   threads: int | None = None, model: str | None = DEFAULT_SET,
-                  memo: bool = True) -> dict | None:
+                  memo: bool = True) -> dict:
     """:func:`simulate_batch` without its DataFrame: ``{column: array}`` of the criteria,
-    ``status`` (an object array), ``steps`` and ``run_time``, in that order; None for no
-    runs. What an optimiser's small batches use (a one-run frame and reading its columns
-    back cost more than the run)."""
+    ``status`` (an object array), ``steps`` and ``run_time``, in that order (empty arrays
+    for no runs). What an optimiser's small batches use (a one-run frame and reading its
+    columns back cost more than the run)."""
     t_call = time.perf_counter()
-    overrides_list = list(overrides_list)
     rows = [resolve({**(base or {}), **o}, model) for o in overrides_list]
     if not rows:
-        return None
+        return {**{c: np.empty(0) for c in CRITERIA}, "status": np.empty(0, dtype=object),
+                "steps": np.empty(0, dtype=np.int64), "run_time": np.empty(0)}
     P = np.stack([pack(r) for r in rows])
     _compile_notice()
     sv = settings_vector(settings)

@@ -82,11 +82,12 @@ def run_baseline(model: dict, settings: dict | None = None) -> tuple[SimulationR
         v_end = float(frame["v_f"].iloc[-1])
         rolling = (f"it is still rolling at {v_end:.1f} m/s at model.t_max = "
                    f"{result.params['t_max']:g} s")
-        if RUNWAYS[result.params["runway"]][0] <= 0.0:
-            rolling += ": on a frictionless runway no brake can stop it; allowed: a runway "
-            rolling += "with friction (dry, wet, icy)"
-        elif (result.params["v_0"] - v_end) < 0.2 * RUNWAYS[result.params["runway"]][0] * \
-                result.params["g"] * max(t_end - result.params["t_brake"], 1.0e-9):
+        D = RUNWAYS[result.params["runway"]][0]  # Eq. 11's peak friction
+        braked = max(t_end - result.params["t_brake"], 1.0e-9)
+        if D <= 0.0:
+            rolling += (": on a frictionless runway no brake can stop it; allowed: a runway "
+                        "with friction (dry, wet, icy)")
+        elif result.params["v_0"] - v_end < 0.2 * D * result.params["g"] * braked:
             # decelerating at less than a fifth of what the runway's friction allows
             rolling += (" and has hardly slowed since brake onset (from v_0 = "
                         f"{result.params['v_0']:g} m/s): a brake or friction setting that does "
@@ -102,10 +103,10 @@ def run_baseline(model: dict, settings: dict | None = None) -> tuple[SimulationR
                          f"{t_end:.2f} s, so its x_f is no stopping distance: "
                          + hint.get(result.status, "allowed: a model whose baseline stops"))
     crit = result.criteria(settings)
-    window = int(settings_vector(settings)[0])
-    braked = crit["t_stop"] - result.params["t_brake"]
     if crit["A_lambda_max"] <= 0.0 or crit["A_Mb_max"] <= 0.0:
         # Eqs. 16-18 are relative to these amplitudes: a limit of 0 that no design meets
+        window = int(settings_vector(settings)[0])
+        braked = crit["t_stop"] - result.params["t_brake"]
         span = window * result.params["dt_ctrl"]
         why = (f"shorter than one STFT window of {window} samples ({span:.3f} s)"
                if braked < span else "without any oscillation")
