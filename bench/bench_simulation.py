@@ -15,10 +15,16 @@ interleaved, so the ratios hold whatever the host's load:
    criteria of the 13 published designs against a reference (classical RK4 at a quarter of
    the step) for both integrators (target: etd4 moves the comparison by < 0.2 %);
 4. JIT compile time of a cold start (a fresh cache folder, in a subprocess) and the optimal
-   LHS annealing (10^6 moves, 500 x 9).
+   LHS annealing (10^6 moves, 500 x 9);
+5. numba's compile options: the package (``error_model="numpy"``) against copies of it
+   imported under other names in this process, one with numba's default (Python) error
+   model and one with ``fastmath`` (every flag but ``nnan``/``ninf``, which would drop the
+   divergence checks), the baseline run interleaved, and whether each gives the package's
+   series bit for bit.
 """
 
 import argparse
+import importlib
 import io
 import math
 import os
@@ -26,6 +32,7 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import shutil
 import time
 from pathlib import Path
 
@@ -208,6 +215,66 @@ def jit_and_lhs():
               f"{d.metrics['min_distance']:.3f} ({d.metrics['min_distance_ratio']:.2f}x random)")
 
 
+# the copies of section 5: module name -> (label, decorator text replacing the package's)
+OPTION_COPIES = {
+    "gw_bench_python": ("numba's default error model (python)", 'njit(cache=True'),
+    "gw_bench_fastmath": ("error_model numpy + fastmath (no nnan/ninf)",
+                          'njit(cache=True, error_model="numpy", '
+                          'fastmath={"contract", "nsz", "arcp", "afn", "reassoc"}'),
+}
+
+
+def compile_options(reps):
+    print("\n5. numba's compile options: the baseline run (kernel only), copies of the package "
+          "interleaved with it")
+    src = Path(gw.__file__).parent
+    tmp = Path(tempfile.mkdtemp(prefix="gw_bench_"))
+    old, old_dir = os.environ.get("GEARWALK_CACHE_DIR"), numba.config.CACHE_DIR
+    os.environ["GEARWALK_CACHE_DIR"] = str(tmp / "cache")  # the copies' own numba cache
+    try:
+        for name, (_, decorator) in OPTION_COPIES.items():
+            dst = tmp / name
+            shutil.copytree(src, dst, ignore=shutil.ignore_patterns("__pycache__"))
+            for f in dst.rglob("*.py"):
+                text = f.read_text()
+                f.write_text(text.replace('njit(cache=True, error_model="numpy"', decorator))
+        sys.path.insert(0, str(tmp))
+        params = resolve(MODEL)
+        p = pack(params)
+        kernels = {"the package (error_model numpy)": run_packed}
+        for name, (label, _) in OPTION_COPIES.items():
+            kernels[label] = importlib.import_module(name + ".simulation").run_packed
+        series = {}
+        for k, f in kernels.items():  # compile (copies) and the series to compare
+            rec = np.zeros((n_rows(params), N_COL))
+            rows, _, _ = f(p, rec)
+            series[k] = rec[:rows].copy()
+        recs = {k: np.empty((n_rows(params), N_COL)) for k in kernels}
+        ts = {k: [] for k in kernels}
+        for _ in range(reps):
+            for k, f in kernels.items():
+                t = time.perf_counter()
+                f(p, recs[k])
+                ts[k].append(time.perf_counter() - t)
+        base = statistics.median(ts["the package (error_model numpy)"])
+        ref = series["the package (error_model numpy)"]
+        for k in kernels:
+            same = series[k].shape == ref.shape and np.array_equal(series[k], ref)
+            diff = ("the same series bit for bit" if same else
+                    f"a different series (x_f {series[k][-1, 1]:.4f} against {ref[-1, 1]:.4f} m)")
+            print(f"  {k}: median {1e3 * statistics.median(ts[k]):.2f} ms, "
+                  f"{statistics.median(ts[k]) / base:.3f} of the package's; {diff}")
+    finally:
+        if str(tmp) in sys.path:
+            sys.path.remove(str(tmp))
+        numba.config.CACHE_DIR = old_dir  # each copy's import pointed it at its own folder
+        if old is None:
+            os.environ.pop("GEARWALK_CACHE_DIR", None)
+        else:
+            os.environ["GEARWALK_CACHE_DIR"] = old
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
 class Tee:
     """Standard output, also kept in memory (written to ``last_run.txt`` when the run ends)."""
 
@@ -239,6 +306,7 @@ def main():
     throughput(100 if args.quick else 400, 2 if args.quick else 5)
     accuracy()
     jit_and_lhs()
+    compile_options(11 if args.quick else 41)
     sys.stdout = tee.stream
     if not args.quick:  # only a complete, full run replaces the kept output
         Path(__file__).with_name("last_run.txt").write_text(tee.kept.getvalue())

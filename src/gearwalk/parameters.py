@@ -232,7 +232,7 @@ def choice_code(name: str, value: str) -> float:
     return float(PARAMETERS[name].choices.index(value))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def brake_index(t_brake, dt_ctrl):
     """Index of the controller period at brake onset, ``round(t_brake / dt_ctrl)``
     (used by the kernels, the criteria and the plots alike)."""

@@ -37,7 +37,7 @@ def random_lhs(n: int, d: int, seed: int) -> np.ndarray:
     return qmc.LatinHypercube(d=d, scramble=False, seed=seed).random(n)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _ipow(r, q):
     out = 1.0
     for _ in range(q):
@@ -45,12 +45,12 @@ def _ipow(r, q):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _seed(seed):
     np.random.seed(seed)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _anneal_setup(X, q):
     """Squared-distance matrix ``D2``, terms ``T = D2^-q`` and their sum ``S``."""
     n, d = X.shape
@@ -72,7 +72,7 @@ def _anneal_setup(X, q):
     return D2, T, S
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _anneal(X, D2, T, S, q, iterations, temp, cooling, best, best_phi):
     """``iterations`` moves of simulated annealing of phi_p (p = 2q) by in-column swaps.
 

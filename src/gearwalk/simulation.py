@@ -13,6 +13,14 @@ its output gated off until ``t_brake``. A row of the record is written per perio
 Stop: ``x_f' < v_stop`` (status ``ok``), ``t >= t_max`` (``t_max``), or a non-finite state,
 ``|lambda| > 1 rad`` or a tyre deflection beyond ``R_w`` (``diverged``); a run that stops
 before ``t_brake`` is ``no_braking``.
+
+Every compiled function of the package is ``njit(cache=True, error_model="numpy")``: a
+float division by zero gives ``inf`` or ``nan`` as in NumPy (the divergence checks above then
+record the run as ``diverged``) instead of numba's default Python error model, which tests
+every divisor and would raise ``ZeroDivisionError`` out of the kernel. The results are
+bit-identical otherwise, and a landing is 7-9 % cheaper (``bench/bench_simulation.py``,
+section 5). No ``fastmath`` flag is set: it saved a further ~8 % but rounds differently on
+CPUs with and without FMA/AVX-512, which the study's "same seed, same results" forbids.
 """
 
 from __future__ import annotations
@@ -81,7 +89,7 @@ def _voidptr(typingctx, address):
     return types.voidptr(address), codegen
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _unowned(a):
     """A view of the float64 array ``a`` that numba does not reference-count.
 
@@ -96,7 +104,7 @@ def _unowned(a):
     return numba.carray(_voidptr(a.ctypes.data), a.shape, np.float64)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _record(rec, k, t, y, tyre, sig_ref, P_cmd, P_b, M_b):
     """Write row ``k``: every column of COLUMNS, or the LEAN_COLUMNS the criteria need;
     ``tyre`` is ``(delta_t, F_z, R_g, v_w, sigma, f)``."""
@@ -130,7 +138,7 @@ def _record(rec, k, t, y, tyre, sig_ref, P_cmd, P_b, M_b):
     rec[k, C_DELTA] = delta
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def run_packed(p, rec):
     """Simulate one landing (the compiled kernel), recording one row per controller period.
 
@@ -232,14 +240,14 @@ def run_packed(p, rec):
     return rows, status, steps
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _clock():
     with numba.objmode(t="float64"):
         t = time.perf_counter()
     return t
 
 
-@njit(cache=True, parallel=True, nogil=True)
+@njit(cache=True, error_model="numpy", parallel=True, nogil=True)
 def _batch(P, settings, buffers, crit, status, steps, run_time):
     n = P.shape[0]
     for i in prange(n):
