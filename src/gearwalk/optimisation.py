@@ -33,8 +33,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
-from scipy.optimize import minimize
-from scipy.stats import qmc
 
 from .bounds import Bounds
 from .io import read_json, write_json
@@ -440,6 +438,8 @@ def read_optimum(path) -> OptimisationResult:
 
 def _start_points(problem: Problem, start: dict, starts: int, seed: int, screen: int) -> list:
     """The given start and ``starts - 1`` more: the best screened LHS points, spread out."""
+    from scipy.stats import qmc  # scipy where used: see gearwalk.identification.scoring
+
     points = [problem.to_unit(start)]
     if starts <= 1:
         return points
@@ -460,6 +460,8 @@ def _start_points(problem: Problem, start: dict, starts: int, seed: int, screen:
 
 def _nelder_mead(problem: Problem, u, step: float, nm: dict) -> None:
     """Bounded Nelder-Mead from ``u`` with a simplex of twice the final pattern step."""
+    from scipy.optimize import minimize  # scipy where used: see gearwalk.identification.scoring
+
     size = max(2.0 * step, 0.02)
     simplex = np.vstack([u] + [np.clip(u + size * e, 0, 1) if u[i] + size <= 1 else
                                np.clip(u - size * e, 0, 1)

@@ -44,7 +44,7 @@ def legend_cover(fig) -> float:
     into each PNG (text chunk ``legend_cover``), and the tests hold every figure of the study
     to a small share.
     """
-    fig.canvas.draw()
+    fig.draw_without_rendering()  # the layout, without rasterising
     renderer = fig.canvas.get_renderer()
     legends = [a.get_legend() for a in fig.axes if a.get_legend() is not None]
     legends += list(fig.legends)
@@ -82,14 +82,19 @@ def _save(fig, path):
 
     path = Path(path)
     try:
-        meta = ({"legend_cover": f"{legend_cover(fig):.4f}"}
-                if path.suffix.lower() in ("", ".png") else None)
+        if path.suffix.lower() in ("", ".png"):
+            meta = {"legend_cover": f"{legend_cover(fig):.4f}"}  # lays the figure out
+        else:
+            meta = None
+            fig.draw_without_rendering()
+        box = fig.get_tightbbox(fig.canvas.get_renderer()).padded(
+            matplotlib.rcParams["savefig.pad_inches"])
         with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=DPI, bbox_inches="tight", format=path.suffix[1:] or "png",
+            fig.savefig(tmp, dpi=DPI, bbox_inches=box, format=path.suffix[1:] or "png",
                         metadata=meta)
         if path.suffix.lower() == ".png":
             with atomic_path(path.with_suffix(".svg")) as tmp:
-                fig.savefig(tmp, bbox_inches="tight", format="svg")
+                fig.savefig(tmp, bbox_inches=box, format="svg")
     finally:
         plt.close(fig)
 

@@ -21,7 +21,6 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 from numba import njit
-from scipy.stats import qmc
 
 from .bounds import Bounds
 
@@ -34,6 +33,8 @@ def random_lhs(n: int, d: int, seed: int) -> np.ndarray:
     scipy's unscrambled ``LatinHypercube`` (one permutation of the levels
     ``(i + 1/2)/n`` per column, from ``numpy.random.default_rng(seed)``).
     """
+    from scipy.stats import qmc  # scipy where used: see gearwalk.identification.scoring
+
     return qmc.LatinHypercube(d=d, scramble=False, seed=seed).random(n)
 
 
@@ -160,6 +161,8 @@ def anneal(X: np.ndarray, q: int, iterations: int, t0: float, cooling: float, se
 
 def design_metrics(X: np.ndarray, p: float = 50.0) -> dict:
     """Smallest pairwise distance, phi_p and centred discrepancy of a unit-cube design."""
+    from scipy.stats import qmc  # scipy where used: see gearwalk.identification.scoring
+
     diff = X[:, None, :] - X[None, :, :]
     d = np.sqrt((diff**2).sum(-1))
     iu = np.triu_indices(len(X), 1)

@@ -14,8 +14,6 @@ import logging
 
 import numpy as np
 import pandas as pd
-from scipy.optimize import least_squares
-from scipy.stats import qmc
 
 from ..paper import PAPER, Reference
 from ..progress import Progress
@@ -112,6 +110,8 @@ def _refine(ev: _Evaluator, u0, max_iterations=20, fd_step=0.01, phase="refine",
     a failing region is rejected. ``max_iterations`` bounds the Jacobian evaluations.
     Returns the best unit point seen and its ``J``.
     """
+    from scipy.optimize import least_squares  # as scoring's scipy.stats: not with the package
+
     last = {}
 
     def fun(u):
@@ -177,6 +177,8 @@ def identify(form: Form, screen: int = 200, starts: int = 3, spread: float = 0.2
     -------
     FormResult
     """
+    from scipy.stats import qmc  # as scoring's scipy.stats: not with the package
+
     ev = _Evaluator(form, tolerances, threads, reference, table3)
     d = len(form.free)
     U = qmc.LatinHypercube(d=d, seed=seed).random(screen)

@@ -15,13 +15,16 @@
   frequencies in 1.5-2.5 s and 8-9 s (FFT from 2 Hz, as the paper's Fig. 6(c), (d)) within
   ``d_hz`` (2 Hz) of the paper's (torque 4 Hz, then 6 or 11 Hz; gear walk 4 Hz), and the gear
   walk's frequency falling with time (its amplitude-weighted mean frequency below 15 Hz).
+
+scipy.stats is imported in the functions that use it, not with the module: the workflow's
+config check imports this package (the limits of group B) whenever Snakemake reads the
+Snakefile, and scipy.stats alone took 1.5-2.5 s of every ``snakemake`` call, dry runs too.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from scipy.stats import spearmanr
 
 from ..simulation import simulate_batch
 from .forms import Form, fixed_form
@@ -61,6 +64,8 @@ def score(res: pd.DataFrame, tolerances=None, subset=None, secondary=None,
         with ``secondary``: ``n_secondary_met``, ``n_secondary``,
         ``secondary_worst``, ``J_secondary`` (mean ``z^2``).
     """
+    from scipy.stats import spearmanr  # see the module's note on scipy.stats
+
     tol = {**DEFAULT_TOLERANCES, **(tolerances or {})}
     z = res["z"].to_numpy(dtype=float)
     failed = not np.all(np.isfinite(z))
@@ -228,6 +233,7 @@ def table3_evidence(model: dict, ranges: dict | None = None, n: int = 120, seed:
         ``min_spearman``, ``meets`` (every column's Spearman at least ``c_spearman``); empty
         ``spearman`` when the reference has no Table 3.
     """
+    from scipy.stats import spearmanr  # see the module's note on scipy.stats
     from ..paper import TABLE3_RANGES, TABLE3_RESPONSES
     from ..sensitivity import contributions
 
