@@ -202,3 +202,26 @@ def test_cli_compare_two_runs_and_plot_titles(tmp_path):
     assert r.returncode == 2 and "nope.parquet: no such file" in r.stderr
     r = run("compare", str(a), str(tmp_path))  # a folder is named as one (the audit's case)
     assert r.returncode == 2 and "is a directory; allowed: a Parquet file" in r.stderr
+
+
+def test_reading_the_snakefile_imports_no_scipy_stats_nor_matplotlib():
+    # what workflow/rules/common.smk runs whenever Snakemake reads the Snakefile (every
+    # snakemake call, dry runs too): the schema, the config checks and warnings, the result
+    # check; scipy.stats alone was 1.5-2.5 s of every call, matplotlib is 1 s more
+    code = (
+        "import sys, yaml\n"
+        "from gearwalk.config import (check_config, plausibility_warnings, schema_errors,\n"
+        "                             study_model, without_removed)\n"
+        "from gearwalk.io import verify_results\n"
+        f"cfg = yaml.safe_load(open({str(ROOT / 'config' / 'config.yaml')!r}))\n"
+        f"assert not schema_errors(cfg, {str(ROOT / 'workflow' / 'schemas' / 'config.schema.yaml')!r})\n"
+        "cfg = without_removed(cfg)\n"
+        "check_config(cfg)\n"
+        "plausibility_warnings(cfg)\n"
+        "study_model(cfg['model'])\n"
+        "heavy = sorted(m for m in ('scipy.stats', 'scipy.optimize', 'matplotlib', 'pymoo')\n"
+        "               if m in sys.modules)\n"
+        "print(','.join(heavy))\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "", f"imported while reading the Snakefile: {r.stdout.strip()}"
