@@ -19,7 +19,9 @@ from gearwalk.paper import TABLE7
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 # with pytest-xdist (the README's test command: -n auto --dist loadgroup) the tests of the one
-# small study run on one worker, which runs the study once; the other tests spread over the rest
+# small study run on one worker, which runs the study once; the other tests spread over the rest,
+# and so do this module's tests that need no finished study (each marked with a group of its
+# own: the study's worker was the suite's longest, 430 of its 440 s)
 pytestmark = pytest.mark.xdist_group("small_study")
 
 
@@ -229,9 +231,10 @@ def test_optimisation_settings_do_not_rerun_doe(study):
     ({"doe": {"ranges": {"k_tx": [-1.0, 2.0]}}}, "doe.ranges.k_tx: parameter 'k_tx': value -1.0 is out of range"),
     ({"doe": {"ranges": {"K_x": [0.0, 2.0]}}}, "doe.ranges.K_x: unknown parameter 'K_x'"),
 ])
-def test_bad_config_fails_at_start(study, tmp_path, patch, needle):
+@pytest.mark.xdist_group("bad_config")  # needs no study: beside the small study's worker
+def test_bad_config_fails_at_start(tmp_path, patch, needle):
     wd = tmp_path / "bad"
-    shutil.copytree(study / "config", wd / "config")
+    shutil.copytree(ROOT / "config", wd / "config")
     with patched(wd, patch):
         r = smk(wd, "-n", check=False)
     assert r.returncode != 0
@@ -340,7 +343,8 @@ def test_snakemake_report_and_inspect(study, tmp_path):
     assert r.returncode == 0 and "lambda_max" in r.stdout and "status counts" in r.stdout
 
 
-def test_slurm_profile_parses_and_plans(study):
+@pytest.mark.xdist_group("slurm_plan")  # needs no study: beside the small study's worker
+def test_slurm_profile_parses_and_plans():
     r = subprocess.run([*SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "-d", str(ROOT),
                         "--profile", str(ROOT / "workflow" / "profiles" / "slurm"), "-n",
                         "--quiet", "rules"], capture_output=True, text=True, cwd=ROOT)
@@ -462,54 +466,79 @@ NOT_RUN = {
 }
 
 
-def test_readme_commands_run_as_written(study):
-    # every snakemake command of the README parses and plans (dry run) on the small config,
-    # in the test study's folder (results/ paths read as results_test/); every command-line
-    # call runs as written there
-    cmds = _readme_commands()
-    assert any(c.startswith("snakemake") for c in cmds) and any("gearwalk simulate" in c for c in cmds)
+def _readme_jobs(wd, study_commands: bool):
+    """The README's commands as (command, argv, cwd) in the folder ``wd`` (its config/ a copy
+    of the repository's; results/ paths read as results_test/): the commands that need the
+    finished study (``--report``, which reads its results) when ``study_commands``, the others
+    otherwise."""
     jobs = []
-    for c in cmds:
+    for c in _readme_commands():
         if c in NOT_RUN or c.startswith("python -m gearwalk adopt-set"):
             continue  # adopt-set writes into the package: the own-aircraft test covers its input
         args = c.split()
+        if ("--report" in args) != study_commands:
+            continue
         if args[0] == "snakemake":
             args = [a.replace("results/", "results_test/") for a in args[1:]]
             if "--configfile" in args:  # the test config first, the command's files over it
                 i = args.index("--configfile")
-                args.insert(i + 1, str(study / "config" / "test.yaml"))
-                cmd = [*SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "-d", str(study), *args, "-n"]
+                args.insert(i + 1, str(wd / "config" / "test.yaml"))
+                cmd = [*SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "-d", str(wd), *args, "-n"]
             else:
-                cmd = [*SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "-d", str(study), *args,
-                       "--configfile", str(study / "config" / "test.yaml"), "-n"]
+                cmd = [*SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "-d", str(wd), *args,
+                       "--configfile", str(wd / "config" / "test.yaml"), "-n"]
             if "--profile" in args:  # the SLURM profile: planned from the repository
                 cmd = [*SNAKEMAKE, *args, "-n"]
             if "--report" in args:  # writes report.html from the study's results
                 cmd = cmd[:-1]
         else:
             cmd = [sys.executable, *args[1:]]
-        jobs.append((c, cmd, ROOT if "--profile" in args else study))
+        jobs.append((c, cmd, ROOT if "--profile" in args else wd))
+    return jobs
+
+
+def _run_side_by_side(jobs):
+    """Run ``jobs`` three at a time (each is mostly a Python start-up: one at a time they
+    took a minute), the commands that read another's output (``inspect run.parquet``,
+    ``compare base run``) after the rest; assert each succeeds; the commands run."""
+    from concurrent.futures import ThreadPoolExecutor
 
     def run_one(job):
         c, cmd, cwd = job
         return c, subprocess.run(cmd, capture_output=True, text=True, timeout=600, cwd=cwd)
 
-    # side by side (dry runs and single simulations that write files of their own): each is
-    # mostly a Python start-up, and one at a time they took a minute
-    from concurrent.futures import ThreadPoolExecutor
-
     ran = []
-    # the commands that read another's output (inspect run.parquet, compare base run) after
     reads = [j for j in jobs if " inspect " in j[0] or " compare " in j[0]]
     with ThreadPoolExecutor(max_workers=3) as pool:
         for phase in ([j for j in jobs if j not in reads], reads):
             for c, r in pool.map(run_one, phase):
                 assert r.returncode == 0, f"{c}\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}"
                 ran.append(c)
+    return ran
+
+
+# needs no finished study, so it runs beside the small study's worker: every snakemake
+# command of the README parses and plans (dry run) on the small config in a folder of its own,
+# and every command-line call runs as written there
+@pytest.mark.xdist_group("readme_commands")
+def test_readme_commands_run_as_written(tmp_path):
+    wd = tmp_path / "readme"
+    shutil.copytree(ROOT / "config", wd / "config")
+    cmds = _readme_commands()
+    assert any(c.startswith("snakemake") for c in cmds) and any("gearwalk simulate" in c for c in cmds)
+    ran = _run_side_by_side(_readme_jobs(wd, study_commands=False))
     assert len(ran) >= 15, ran
-    # forcing a stage by the README's command plans that stage (the alias alone would not)
+    assert (wd / "run.parquet").exists() and (wd / "run.png").exists()
+    assert not (wd / "results_test").exists()  # dry runs: nothing made
+
+
+def test_readme_commands_that_need_the_study(study):
+    # the README's `snakemake --report` as written, on the finished small study; forcing a
+    # stage by the README's command plans that stage (the alias alone would not)
+    ran = _run_side_by_side(_readme_jobs(study, study_commands=True))
+    assert ran == ["snakemake --report"]
+    assert (study / "report.html").stat().st_size > 10000
     plan = planned(study, "-f", "results_test/optimisation/feedback/optimum.json")
     assert plan.get("optimise") == 1
     assert planned(study, "-f", "sensitivity") == {"sensitivity": 1}
     assert {"sensitivity", "report"} <= set(planned(study, "-R", "sensitivity"))
-    assert (study / "run.parquet").exists() and (study / "run.png").exists()
