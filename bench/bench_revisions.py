@@ -82,6 +82,14 @@ def per_run(mods, reps):
               f"{b / a:.3f}")
 
 
+def _no_memo(m):
+    """``{"memo": False}`` where the revision's ``simulate_batch`` has a memo (repeated sets
+    would otherwise come from it after the first repeat, and the rate would be the memo's)."""
+    import inspect
+
+    return {"memo": False} if "memo" in inspect.signature(m.simulate_batch).parameters else {}
+
+
 def batches(mods, reps):
     rng = np.random.default_rng(0)
     sets = [{"K_p": float(rng.uniform(10, 2000)), "K_I": float(rng.uniform(0, 3000)),
@@ -93,7 +101,7 @@ def batches(mods, reps):
         for label, m in mods.items():
             t = time.perf_counter()
             for i in range(0, len(sets), 80):
-                m.simulate_batch(sets[i:i + 80], base=MODEL)
+                m.simulate_batch(sets[i:i + 80], base=MODEL, **_no_memo(m))
             rates[label].append(len(sets) / (time.perf_counter() - t))
     med = {k: statistics.median(v) for k, v in rates.items()}
     print(f"\n2. 400 DOE-like runs with criteria in batches of 80, all threads, median of {reps}")

@@ -128,7 +128,8 @@ def throughput(n, reps):
         for th in threads:
             for integ, extra in KERNELS.items():
                 t = time.perf_counter()
-                df = gw.simulate_batch(sets, base={**MODEL, **extra}, threads=th)
+                # memo=False: the repeats are the same sets, which the memo would return
+                df = gw.simulate_batch(sets, base={**MODEL, **extra}, threads=th, memo=False)
                 rates[(integ, th)].append(n / (time.perf_counter() - t))
                 steps[integ] = df["steps"].mean()
     med = {k: statistics.median(v) for k, v in rates.items()}

@@ -333,10 +333,8 @@ def test_report_renders_in_a_real_browser(study):
     assert shot.stat().st_size > 50000
 
 
-def test_snakemake_report_and_inspect(study, tmp_path):
-    out = tmp_path / "smk_report.html"
-    smk(study, "--report", str(out))
-    assert out.stat().st_size > 10000
+def test_inspect_a_study_result(study):
+    # (Snakemake's own report of the study: test_readme_commands_that_need_the_study)
     r = subprocess.run([sys.executable, "-m", "gearwalk", "inspect",
                         str(study / "results_test" / "doe" / "responses.parquet")],
                        capture_output=True, text=True)
