@@ -78,3 +78,22 @@ def test_gather_checks_coverage_and_deletes_a_bad_chunk(tmp_path):
                        r"\.\.\., chunk 0 of 2 is \[0, 1, 2\]"):
         gather_chunks(samples, paths)
     assert not any(p.exists() for p in paths)
+
+
+@pytest.mark.parametrize("scramble", [True, False])
+def test_latin_hypercube_gives_scipys_points(scramble):
+    # the identification's screens, the optimisers' starts and group C's design use it in
+    # place of scipy.stats.qmc (not imported by those stages): the same points bit for bit,
+    # so the seeded studies are those scipy's sampler gave
+    from scipy.stats import qmc
+
+    from gearwalk.sampling import latin_hypercube
+
+    for n in (1, 2, 6, 24, 150):
+        for d in (1, 6, 9):
+            for seed in (0, 1, 3, 11):
+                ours = latin_hypercube(n, d, seed, scramble=scramble)
+                theirs = qmc.LatinHypercube(d=d, scramble=scramble, seed=seed).random(n)
+                assert ours.shape == (n, d) and np.array_equal(ours, theirs), (n, d, seed)
+    u = latin_hypercube(40, 3, 5)
+    assert (np.sort(np.floor(u * 40), axis=0) == np.arange(40)[:, None]).all()  # one per cell

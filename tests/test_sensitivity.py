@@ -230,3 +230,30 @@ def test_runs_not_ok_are_left_out_and_counted():
     r = contributions(df.iloc[:60], ranges, model="auto", bootstrap=0)
     assert r.warnings and r.warnings[0].startswith("only 57 samples with status ok")
     assert contributions(df.iloc[:64], ranges, model="auto", bootstrap=0).warnings == []
+
+
+def test_rank_correlation_is_scipys_spearman():
+    # the identification's scoring uses it in place of scipy.stats.spearmanr: the same value
+    # bit for bit, ties (average ranks) included; nan for a constant, NaN or one-pair sample
+    import warnings
+
+    from scipy.stats import spearmanr
+
+    from gearwalk.sensitivity import rank_correlation
+
+    rng = np.random.default_rng(1)
+    for t in range(400):
+        n = int(rng.integers(2, 25))
+        x, y = rng.normal(size=n), rng.normal(size=n)
+        if t % 2:
+            x, y = np.round(x, 1), np.round(2 * y) / 2  # ties
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            theirs = spearmanr(x, y).statistic
+        ours = rank_correlation(x, y)
+        assert ours == theirs or (np.isnan(ours) and np.isnan(theirs)), (x, y)
+    assert rank_correlation([1, 2, 3], [3, 2, 1]) == -1.0
+    # ranks 1, 2.5, 2.5, 4 and 1, 3.5, 3.5, 2: Pearson 1.5 / 4.5
+    assert rank_correlation([1.0, 2.0, 2.0, 4.0], [1.0, 3.0, 3.0, 2.0]) == pytest.approx(1 / 3)
+    for x, y in (([1, 1, 1], [1, 2, 3]), ([1, 2, np.nan], [1, 2, 3]), ([1], [2])):
+        assert np.isnan(rank_correlation(x, y))

@@ -438,15 +438,15 @@ def read_optimum(path) -> OptimisationResult:
 
 def _start_points(problem: Problem, start: dict, starts: int, seed: int, screen: int) -> list:
     """The given start and ``starts - 1`` more: the best screened LHS points, spread out."""
-    from scipy.stats import qmc  # scipy where used: see gearwalk.identification.scoring
+    from .sampling import latin_hypercube
 
     points = [problem.to_unit(start)]
     if starts <= 1:
         return points
     d = len(points[0])
     if screen <= 0:
-        return points + list(qmc.LatinHypercube(d=d, seed=seed).random(starts - 1))
-    U = qmc.LatinHypercube(d=d, seed=seed).random(screen)
+        return points + list(latin_hypercube(starts - 1, d, seed))
+    U = latin_hypercube(screen, d, seed)
     F = problem.evaluate(U, "screening")["penalised"].to_numpy()
     # best first, but at least 0.25 (unit cube) from every start already taken
     for i in np.argsort(F, kind="stable"):

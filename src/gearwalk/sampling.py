@@ -24,18 +24,36 @@ from numba import njit
 
 from .bounds import Bounds
 
-__all__ = ["random_lhs", "optimal_lhs", "design_metrics", "Design"]
+__all__ = ["latin_hypercube", "random_lhs", "optimal_lhs", "design_metrics", "Design"]
+
+
+def latin_hypercube(n: int, d: int, seed: int, scramble: bool = True) -> np.ndarray:
+    """A Latin hypercube of ``n`` points in the unit cube, shape (n, d): the same points as
+    ``scipy.stats.qmc.LatinHypercube(d, scramble=scramble, seed=seed).random(n)``.
+
+    From ``numpy.random.default_rng(seed)``: with ``scramble`` the offsets in the cells
+    (``uniform(size=(n, d))``) first, then one shuffle of the levels ``1..n`` per column;
+    the point is ``(level - offset) / n`` (0.5 without ``scramble``). Written out here so that
+    the stages that only sample (the identification's screens, the optimisers' starts) do
+    not import scipy.stats, 1-1.5 s of each job's start-up; ``tests/test_sampling.py``
+    holds it to scipy's points.
+    """
+    rng = np.random.default_rng(seed)
+    offset = rng.uniform(size=(n, d)) if scramble else 0.5
+    perms = np.tile(np.arange(1, n + 1), (d, 1))
+    for i in range(d):
+        rng.shuffle(perms[i, :])
+    return (perms.T - offset) / n
 
 
 def random_lhs(n: int, d: int, seed: int) -> np.ndarray:
     """A random Latin hypercube in the unit cube at cell centres, shape (n, d).
 
     scipy's unscrambled ``LatinHypercube`` (one permutation of the levels
-    ``(i + 1/2)/n`` per column, from ``numpy.random.default_rng(seed)``).
+    ``(i + 1/2)/n`` per column, from ``numpy.random.default_rng(seed)``):
+    :func:`latin_hypercube` without ``scramble``.
     """
-    from scipy.stats import qmc  # scipy where used: see gearwalk.identification.scoring
-
-    return qmc.LatinHypercube(d=d, scramble=False, seed=seed).random(n)
+    return latin_hypercube(n, d, seed, scramble=False)
 
 
 @njit(cache=True, error_model="numpy")

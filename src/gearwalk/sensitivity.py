@@ -24,14 +24,33 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
-from scipy.stats import spearmanr
 
 from .bounds import Bounds
 from .paper import PAPER, TABLE3_RESPONSES, Reference
 
-__all__ = ["contributions", "SensitivityResult", "compare_with_paper"]
+__all__ = ["contributions", "SensitivityResult", "compare_with_paper", "rank_correlation"]
 
 log = logging.getLogger(__name__)
+
+
+def rank_correlation(x, y) -> float:
+    """Spearman's rank correlation of two 1-D samples, as ``scipy.stats.spearmanr(x,
+    y).statistic``: the Pearson correlation (``numpy.corrcoef``) of their average ranks
+    (ties share the mean of their ranks); ``nan`` when fewer than two pairs, any value is
+    NaN or a sample is constant. Written out so that the identification's scoring does not
+    import scipy.stats (``tests/test_sensitivity.py`` holds it to scipy's value)."""
+    a = np.column_stack((np.asarray(x, dtype=float), np.asarray(y, dtype=float)))
+    if len(a) <= 1 or np.isnan(a).any() or (a[0] == a).all(axis=0).any():
+        return float("nan")
+    ranked = np.empty_like(a)
+    for j in range(2):
+        order = np.argsort(a[:, j], kind="mergesort")
+        v = a[order, j]
+        first = np.r_[True, v[1:] != v[:-1]]  # the first of each run of equal values
+        dense = np.cumsum(first)
+        count = np.r_[np.nonzero(first)[0], len(v)]
+        ranked[order, j] = 0.5 * (count[dense] + count[dense - 1] + 1)
+    return float(np.corrcoef(ranked, rowvar=False)[1, 0])
 
 
 def _design_matrix(Z: np.ndarray, quadratic: bool):
@@ -244,6 +263,8 @@ def compare_with_paper(res: SensitivityResult,
         out[f"{c}_diff"] = res.table.loc[params, c] - paper.loc[params, c]
     wide = pd.DataFrame(out)
     top5 = list(res.table["average"].sort_values(ascending=False).index[:5])
+    from scipy.stats import spearmanr  # its p-value too; not with the module (rank_correlation)
+
     rho = spearmanr(res.table.loc[params, "average"], paper.loc[params, "average"])
     theirs = list(reference.table3_top5)
     summary = {"our_top5": top5, "paper_top5": theirs,

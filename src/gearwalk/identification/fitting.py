@@ -177,11 +177,11 @@ def identify(form: Form, screen: int = 200, starts: int = 3, spread: float = 0.2
     -------
     FormResult
     """
-    from scipy.stats import qmc  # as scoring's scipy.stats: not with the package
+    from ..sampling import latin_hypercube
 
     ev = _Evaluator(form, tolerances, threads, reference, table3)
     d = len(form.free)
-    U = qmc.LatinHypercube(d=d, seed=seed).random(screen)
+    U = latin_hypercube(screen, d, seed)
     J, _, _ = ev(U, "screening")
     log.info("form %s: screened %d points, best J %.4f", form.name, screen, float(J.min()))
     points = [form.free.unit_of(form.start)] if form.start else []

@@ -16,9 +16,12 @@
   ``d_hz`` (2 Hz) of the paper's (torque 4 Hz, then 6 or 11 Hz; gear walk 4 Hz), and the gear
   walk's frequency falling with time (its amplitude-weighted mean frequency below 15 Hz).
 
-scipy.stats is imported in the functions that use it, not with the module: the workflow's
+scipy.stats is not imported here (Spearman's rho is
+:func:`gearwalk.sensitivity.rank_correlation`, the Latin hypercubes
+:func:`gearwalk.sampling.latin_hypercube`, both held to scipy's by the tests): the workflow's
 config check imports this package (the limits of group B) whenever Snakemake reads the
-Snakefile, and scipy.stats alone took 1.5-2.5 s of every ``snakemake`` call, dry runs too.
+Snakefile, and scipy.stats alone took 1.5-2.5 s of every ``snakemake`` call, dry runs too,
+and 1-1.5 s of each identification job's start-up.
 """
 
 from __future__ import annotations
@@ -64,7 +67,7 @@ def score(res: pd.DataFrame, tolerances=None, subset=None, secondary=None,
         with ``secondary``: ``n_secondary_met``, ``n_secondary``,
         ``secondary_worst``, ``J_secondary`` (mean ``z^2``).
     """
-    from scipy.stats import spearmanr  # see the module's note on scipy.stats
+    from ..sensitivity import rank_correlation
 
     tol = {**DEFAULT_TOLERANCES, **(tolerances or {})}
     z = res["z"].to_numpy(dtype=float)
@@ -82,8 +85,8 @@ def score(res: pd.DataFrame, tolerances=None, subset=None, secondary=None,
         ratio = float(ours[-1] / ours[0])
         ratio_paper = float(theirs[-1] / theirs[0])
         z_ratio = (ratio - ratio_paper) / tol["ratio"]
-        rho = float(spearmanr(ours, lam["paper"].to_numpy()).statistic)
-        rho_x = float(spearmanr(xf["ours"].to_numpy(), xf["paper"].to_numpy()).statistic)
+        rho = rank_correlation(ours, lam["paper"].to_numpy())
+        rho_x = rank_correlation(xf["ours"].to_numpy(), xf["paper"].to_numpy())
     if failed:
         J_all = J = FAILED_J
     else:
@@ -198,12 +201,12 @@ def statements_summary(secondary: pd.DataFrame, limits=None) -> dict:
 def table3_sample(ranges: dict, n: int, seed: int) -> pd.DataFrame:
     """A seeded Latin hypercube of ``n`` points over Table 3's ``ranges`` (no annealing: the
     reduced design of group C)."""
-    from scipy.stats import qmc
+    from ..sampling import latin_hypercube
 
     names = list(ranges)
     lo = np.array([ranges[k][0] for k in names], dtype=float)
     hi = np.array([ranges[k][1] for k in names], dtype=float)
-    U = qmc.LatinHypercube(d=len(names), seed=seed).random(n)
+    U = latin_hypercube(n, len(names), seed)
     return pd.DataFrame(lo + U * (hi - lo), columns=names)
 
 
@@ -233,9 +236,8 @@ def table3_evidence(model: dict, ranges: dict | None = None, n: int = 120, seed:
         ``min_spearman``, ``meets`` (every column's Spearman at least ``c_spearman``); empty
         ``spearman`` when the reference has no Table 3.
     """
-    from scipy.stats import spearmanr  # see the module's note on scipy.stats
     from ..paper import TABLE3_RANGES, TABLE3_RESPONSES
-    from ..sensitivity import contributions
+    from ..sensitivity import contributions, rank_correlation
 
     lim = {**GROUP_LIMITS, **(limits or {})}
     ranges = {k: tuple(v) for k, v in (ranges or TABLE3_RANGES).items()}
@@ -255,7 +257,7 @@ def table3_evidence(model: dict, ranges: dict | None = None, n: int = 120, seed:
     if reference.table3:
         theirs = reference.table3_frame()
         common = [k for k in theirs.index if k in ours.index]
-        rho = {c: float(spearmanr(ours.loc[common, c], theirs.loc[common, c]).statistic)
+        rho = {c: rank_correlation(ours.loc[common, c], theirs.loc[common, c])
                for c in TABLE3_RESPONSES}
         rho = {c: (v if np.isfinite(v) else -1.0) for c, v in rho.items()}
         out["spearman"] = rho
