@@ -216,12 +216,15 @@ def jit_and_lhs():
               f"{d.metrics['min_distance']:.3f} ({d.metrics['min_distance_ratio']:.2f}x random)")
 
 
-# the copies of section 5: module name -> (label, decorator text replacing the package's)
+# the copies of section 5: module name -> (label, the compile options replacing the
+# package's, gearwalk._cache.JIT_OPTIONS)
+OPTIONS = 'JIT_OPTIONS = {"cache": True, "error_model": "numpy"}'
 OPTION_COPIES = {
-    "gw_bench_python": ("numba's default error model (python)", 'njit(cache=True'),
+    "gw_bench_python": ("numba's default error model (python)",
+                        'JIT_OPTIONS = {"cache": True}'),
     "gw_bench_fastmath": ("error_model numpy + fastmath (no nnan/ninf)",
-                          'njit(cache=True, error_model="numpy", '
-                          'fastmath={"contract", "nsz", "arcp", "afn", "reassoc"}'),
+                          'JIT_OPTIONS = {"cache": True, "error_model": "numpy", '
+                          '"fastmath": {"contract", "nsz", "arcp", "afn", "reassoc"}}'),
 }
 
 
@@ -233,12 +236,14 @@ def compile_options(reps):
     old, old_dir = os.environ.get("GEARWALK_CACHE_DIR"), numba.config.CACHE_DIR
     os.environ["GEARWALK_CACHE_DIR"] = str(tmp / "cache")  # the copies' own numba cache
     try:
-        for name, (_, decorator) in OPTION_COPIES.items():
+        for name, (_, options) in OPTION_COPIES.items():
             dst = tmp / name
             shutil.copytree(src, dst, ignore=shutil.ignore_patterns("__pycache__"))
-            for f in dst.rglob("*.py"):
-                text = f.read_text()
-                f.write_text(text.replace('njit(cache=True, error_model="numpy"', decorator))
+            cache = dst / "_cache.py"
+            text = cache.read_text()
+            if OPTIONS not in text:
+                raise RuntimeError(f"{OPTIONS!r} not found in gearwalk/_cache.py")
+            cache.write_text(text.replace(OPTIONS, options))
         sys.path.insert(0, str(tmp))
         params = resolve(MODEL)
         p = pack(params)

@@ -42,6 +42,20 @@ def source_digest() -> str:
     return h.hexdigest()
 
 
+# numba's compile options for every compiled function of the package: cached on disk, and
+# NumPy's error model (a division by zero gives inf or nan, which the kernel's divergence
+# checks record, instead of a zero test before every division: see gearwalk.simulation)
+JIT_OPTIONS = {"cache": True, "error_model": "numpy"}
+
+
+def njit(*args, **kwargs):
+    """``numba.njit`` with :data:`JIT_OPTIONS` (options given here are added to them):
+    ``@njit`` or ``@njit(inline="always")``."""
+    import numba
+
+    return numba.njit(*args, **{**JIT_OPTIONS, **kwargs})
+
+
 CACHE_DIR = configure()
 # no compiled code cached for this source yet: the first simulation compiles (about 10 s)
 COLD = not (CACHE_DIR.is_dir() and any(CACHE_DIR.rglob("*.nbi")))

@@ -242,8 +242,9 @@ def _all_ranges(config: dict):
 
 
 def _evidence_warnings(config: dict) -> list[str]:
-    """(Of a config without its removed cases and forms.) Evidence limits set beyond what the reference holds (capped: every statement must
-    hold; the paper's own limits are capped silently on a reference of fewer statements),
+    """(Of a config without its removed cases and forms.) Evidence limits set beyond what the
+    reference holds (capped: every statement must hold; the paper's own limits are capped
+    silently on a reference of fewer statements),
     and the reference's optima that are no optimisation case of the config (identification
     targets only, not compared)."""
     from .identification.scoring import GROUP_LIMITS

@@ -39,8 +39,7 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
-
+from ._cache import njit
 from .model import V_EPS
 from .parameters import INDEX, brake_index
 
@@ -61,13 +60,13 @@ I_VALVE, I_HYST, I_V2 = INDEX["valve"], INDEX["brake_hysteresis"], INDEX["v2_a00
 I_LAG, I_TAUT = INDEX["lag"], INDEX["tau_torque"]
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(inline="always")
 def _lag_alpha(dtc, tau):
     """A first-order lag's per-period gain, ``1 - exp(-dt_ctrl / tau)`` (1: no lag)."""
     return 1.0 if tau <= 0.0 else 1.0 - math.exp(-dtc / tau)
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def target_setup(p):
     """Constants of :func:`slip_target`: ``(sigma_m, shaped, ramp, b_eff, dt_ctrl,
     k_brake)``."""
@@ -75,7 +74,7 @@ def target_setup(p):
             p[I_B] * p[I_BSC], p[I_DTC], float(brake_index(p[I_TB], p[I_DTC])))
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(inline="always")
 def slip_target(k, c):
     """The slip target ``sigma_ref`` of period ``k`` (Eq. 20)."""
     sig_m, shaped, ramp, b_eff, dtc, k_brake = c
@@ -89,7 +88,7 @@ def slip_target(k, c):
     return sig_m * (1.0 - math.exp(-b_eff * tau))
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(inline="always")
 def measured_slip(sigma, v_w, omega_w, R_g, hub):
     """The slip the controller sees: Eq. 10's ``sigma`` (tyre speed), or with ``hub`` the
     same from the hub speed ``omega_w``."""
@@ -98,7 +97,7 @@ def measured_slip(sigma, v_w, omega_w, R_g, hub):
     return sigma
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def pid_setup(p):
     """Constants of :func:`pid`: ``(K_p, K_I, K_D, N_d, dt_ctrl, I_min, I_max, P_m,
     anti_windup, K_aw, on_measurement)`` with ``gain_scale`` applied to the gains."""
@@ -107,7 +106,7 @@ def pid_setup(p):
             p[I_PM], float(int(p[I_AW] + 0.5)), p[I_KAW], 1.0 if p[I_DMEAS] > 0.5 else 0.0)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(inline="always")
 def pid(sig_ref, sig_meas, first, cs, c):
     """One PID period: the command ``P_cmd`` [MPa] in ``[0, P_m]``.
 
@@ -137,7 +136,7 @@ def pid(sig_ref, sig_meas, first, cs, c):
     return P_cmd
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def actuator_setup(p):
     """Constants of :func:`actuator`: ``(n_delay, du_max, dd_max, limited, filtered,
     second, alpha, a00, a01, a10, a11, b0, b1)``."""
@@ -151,7 +150,7 @@ def actuator_setup(p):
             p[I_V2 + 3], p[I_V2 + 4], p[I_V2 + 5])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(inline="always")
 def actuator(P_in, k, cs, buf, c):
     """One actuator period: the brake pressure ``P_b`` [MPa] from the gated command
     ``P_in``; ``buf`` holds the transport delay's ``n_delay`` past inputs (at least one
@@ -177,7 +176,7 @@ def actuator(P_in, k, cs, buf, c):
     return cs[CS_PB]
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def brake_setup(p):
     """Constants of :func:`brake`: ``(P_0, k_1, k_2, M_sm, play, lagged, alpha_M)`` with
     Eq. 13's ``k_1 = M_sm / (P_m - P_0)`` and Eq. 14's ``k_2 = M_sm / (P_x - P_0)``."""
@@ -188,7 +187,7 @@ def brake_setup(p):
             1.0 if p[I_HYST] < 0.5 else 0.0, 1.0 if lag != 0 else 0.0, alpha)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(inline="always")
 def brake(P_b, cs, c):
     """One brake period: the torque ``M_b`` [N*m] on the wheel from the pressure ``P_b``.
 

@@ -42,8 +42,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from ._cache import njit
 from .model import (AB_A6, AB_A7, AB_A8, AB_A10, AB_A11, AB_B6, AB_B8, AB_B10, AB_B11,
                     N_STATE, mu_slope_interp, rhs, rhs_linearised, slip_rate_bound)
 from .parameters import INDEX, MAX_SUBSTEPS
@@ -58,7 +58,7 @@ I_LSLIP, I_LSTEP, I_INTEG = INDEX["lock_slip"], INDEX["lock_step"], INDEX["integ
 I_MUD, I_MUC, I_MUB = INDEX["mu_D"], INDEX["mu_C"], INDEX["mu_B"]
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def rk4_step(y, p, M_b, h, k1, k2, k3, k4, tmp, tab, first=False):
     """One classical RK4 step; ``first``: ``k1`` holds dy/dt at ``y`` already."""
     if not first:
@@ -82,7 +82,7 @@ _PHI4 = np.array([1.0 / math.factorial(j + 4) for j in range(_PHI4_DEG + 1)])
 _PHI_SMALL = 0.5  # |z| below this: Taylor polynomial (truncation < 0.5^11 / 15! = 4e-16 of phi_4)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(inline="always")
 def _phi_up(z, f4):
     """``(phi_1, ..., phi_4)(z)`` from ``phi_4(z)`` by the backward recurrence
     ``phi_k = 1/k! + z phi_{k+1}`` (stable for small ``|z|``)."""
@@ -91,7 +91,7 @@ def _phi_up(z, f4):
     return 1.0 + z * f2, f2, f3, f4
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(inline="always")
 def _phi_down(z):
     """``(phi_1, ..., phi_4)(z)`` by the forward recurrence ``phi_{k+1} = (phi_k - 1/k!)/z``
     from ``phi_1 = expm1(z)/z``; its rounding error shrinks by ``1/|z|`` at each level, so it
@@ -103,7 +103,7 @@ def _phi_down(z):
     return f1, f2, f3, (f3 - 1.0 / 6.0) * inv
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def phi(z):
     """``(phi_1, phi_2, phi_3, phi_4)(z)``, ``phi_k(z) = sum_j z^j / (j + k)!``.
 
@@ -121,7 +121,7 @@ def phi(z):
     return _phi_down(z)
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def etd_weights(z):
     """The scalar weights of the rank-one ETDRK4 step for ``z = h mu``.
 
@@ -152,11 +152,11 @@ def etd_weights(z):
 
 # the right-hand side compiled into the exponential step itself (numba's inlining): a call
 # passes its four arrays as 28 scalars, 4 % of the run time
-_rhs_inline = njit(cache=True, error_model="numpy", inline="always")(rhs.py_func)
-_rhs_lin_inline = njit(cache=True, error_model="numpy", inline="always")(rhs_linearised.py_func)
+_rhs_inline = njit(inline="always")(rhs.py_func)
+_rhs_lin_inline = njit(inline="always")(rhs_linearised.py_func)
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def etd4_step(y, p, M_b, h, k1, k2, k3, k4, tmp, tab, ab, first=False):
     """One exponential RK4 step (Cox-Matthews ETDRK4) with the stiff slip mode exact.
 
@@ -237,7 +237,7 @@ def etd4_step(y, p, M_b, h, k1, k2, k3, k4, tmp, tab, ab, first=False):
     y[11] += s_d * a11
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def integrator_setup(p):
     """Constants of :func:`substeps`: ``(etd, factor, fine_speed, fine_low, fine_slope,
     fine_factor, lock_slip, lock_step, dt, dt_ctrl)``; ``fine_slope`` already times the
@@ -248,7 +248,7 @@ def integrator_setup(p):
             p[I_EFSL] * slope0, p[I_EFF], p[I_LSLIP], p[I_LSTEP], p[I_DT], p[I_DTC])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(inline="always")
 def substeps(c, p, tab, F_z, R_g, v_w, sigma, omega_t, M_b):
     """Steps in the coming controller period (the step rule of the module docstring), from
     the tyre quantities at its start and the brake torque it holds."""
@@ -265,7 +265,7 @@ def substeps(c, p, tab, F_z, R_g, v_w, sigma, omega_t, M_b):
     return min(max(n_sub, 1), MAX_SUBSTEPS)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(inline="always")
 def advance(y, p, M_b, n_sub, dtc, etd, k1, k2, k3, k4, tmp, tab, ab):
     """Integrate ``y`` over one controller period ``dtc`` in ``n_sub`` steps with ``M_b``
     held. ``k1`` (and, for ``etd``, ``ab``) hold the derivative and the slip mode's

@@ -42,8 +42,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from ._cache import njit
 from .parameters import INDEX
 
 # slip denominator guard: x_w' is never taken below this [m/s]. Below 0.5 m/s (only in the
@@ -78,13 +78,13 @@ MU_N = 2001
 MU_H = (MU_HI - MU_LO) / (MU_N - 1)
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def mu(sigma, D, C, B):
     """Friction coefficient of Eq. 11, ``D sin(C arctan(B sigma))``."""
     return D * math.sin(C * math.atan(B * sigma))
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def dmu_dsigma(sigma, D, C, B):
     """Slope of :func:`mu` with respect to the slip."""
     x = B * sigma
@@ -97,7 +97,7 @@ W_KTXR, W_CTXR, W_INV_JW, W_INV_JT = range(8, 12)
 W_TAB = 16
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def prepare(p):
     """Work array for :func:`derivatives`: constants derived from ``p`` and the
     friction table (``[mu, dmu/dsigma]`` at ``MU_N`` slips in ``[MU_LO, MU_HI]``).
@@ -127,7 +127,7 @@ def prepare(p):
     return w
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def _table_node(sigma):
     """``(j, t)``: the slot in the work array of the table node below ``sigma`` and the
     fraction ``t`` of the interval; ``j = -1`` outside the table."""
@@ -138,7 +138,7 @@ def _table_node(sigma):
     return W_TAB + 2 * i, u - i
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def mu_interp(sigma, w, p):
     """``mu(sigma)`` from the table in :func:`prepare` (exact formula outside it)."""
     j, t = _table_node(sigma)
@@ -150,7 +150,7 @@ def mu_interp(sigma, w, p):
             + (-2.0 * t3 + 3.0 * t2) * w[j + 2] + (t3 - t2) * MU_H * w[j + 3])
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def _contact(z_f, s, sn, c, L, v_x, ds, dl, om_t, p):
     """Tyre deflection, vertical force, rolling radius, wheel-centre speed and slip."""
     delta = z_f - s * c + L * (c - 1.0)  # Eq. 2
@@ -165,7 +165,7 @@ def _contact(z_f, s, sn, c, L, v_x, ds, dl, om_t, p):
     return delta, F_z, R_g, v_w, sigma
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def tyre_state(y, p):
     """Tyre quantities of a state.
 
@@ -181,7 +181,7 @@ def tyre_state(y, p):
     return _contact(y[1], y[4], sn, c, L, y[6], y[10], y[8], y[11], p)
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def derivatives(y, p, M_b, out, w):
     """Fill ``out`` with dy/dt for state ``y`` under brake torque ``M_b``.
 
@@ -207,7 +207,7 @@ def derivatives(y, p, M_b, out, w):
     return rhs(y, p, M_b, out, w)[0]
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def spin_acceleration(T_o, om_t, M_b, w):
     """``omega_t'`` [rad/s^2] from the tyre's other torques ``T_o`` [N*m] (friction and
     the hub-tyre spring, as returned by :func:`rhs`), the tyre speed ``om_t`` [rad/s] and
@@ -222,7 +222,7 @@ def spin_acceleration(T_o, om_t, M_b, w):
     return (T_o - T_b) * w[W_INV_JT]
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(inline="always")
 def apply_brake(k1, ab, T_o, om_t, M_b, w, etd):
     """Complete the derivative ``k1`` evaluated without the brake (``M_b = 0``) with the
     brake torque ``M_b``: ``k1[11]`` (:func:`spin_acceleration`) and, with ``etd``, the slip
@@ -232,7 +232,7 @@ def apply_brake(k1, ab, T_o, om_t, M_b, w, etd):
         ab[AB_A11] = 0.0  # a tyre held by the brake: friction does not turn it
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(inline="always")
 def evaluate_unbraked(y, p, k1, w, ab, etd):
     """dy/dt at ``y`` without the brake's part into ``k1`` (with ``etd`` also the slip
     mode's linearisation into ``ab``); returns the tyre quantities ``(delta, F_z, R_g, v_w,
@@ -244,7 +244,7 @@ def evaluate_unbraked(y, p, k1, w, ab, etd):
     return delta, F_z, R_g, v_w, sigma, f, T_o
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(inline="always")
 def _eom(y, p, M_b, out, w):
     """The equations of motion (written to ``out``) and the intermediate values that the
     rhs functions return or linearise with (inlined into each)."""
@@ -313,7 +313,7 @@ def _eom(y, p, M_b, out, w):
     return delta, F_z, R_g, v_w, sigma, f, T_o, sn, c, S, J_l, inv1, aw, M_t, m_s
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def rhs(y, p, M_b, out, w):
     """:func:`derivatives` for the integrator: ``out`` = dy/dt, and the tyre quantities.
 
@@ -328,7 +328,7 @@ def rhs(y, p, M_b, out, w):
     return 0.0, delta, F_z, R_g, v_w, sigma, f, T_o
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def rhs_linearised(y, p, M_b, out, w, ab):
     """:func:`rhs` and the stiff slip mode's linearisation.
 
@@ -391,14 +391,14 @@ def rhs_linearised(y, p, M_b, out, w, ab):
     return rate, delta, F_z, R_g, v_w, sigma, f, T_o
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def slip_mode_rate(ab):
     """``mu = b . a`` [1/s]: the rate of the stiff slip mode written by :func:`rhs`."""
     return (ab[AB_A6] * ab[AB_B6] + ab[AB_A8] * ab[AB_B8] + ab[AB_A10] * ab[AB_B10]
             + ab[AB_A11] * ab[AB_B11])
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def mu_slope_interp(sigma, w, p):
     """``dmu/dsigma`` from the table of :func:`prepare` (linear between the nodes' exact slopes)."""
     j, t = _table_node(sigma)
@@ -407,7 +407,7 @@ def mu_slope_interp(sigma, w, p):
     return (1.0 - t) * w[j + 1] + t * w[j + 3]
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def slip_rate_bound(F_z, R_g, v_w, p):
     """Upper bound [1/s] on the decay rate of the tyre-spin mode.
 
@@ -422,7 +422,7 @@ def slip_rate_bound(F_z, R_g, v_w, p):
     return (slope * F_z * R_g * R_g / max(v_w, V_EPS) + p[I_CTX] * Rh2) / p[I_JT]
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def energy(y, p):
     """Mechanical energy T + V [J] of a state (for verification)."""
     l0, l1, l2 = p[I_L0], p[I_L1], p[I_L2]

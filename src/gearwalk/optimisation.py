@@ -36,6 +36,7 @@ import pandas as pd
 
 from .bounds import Bounds
 from .io import read_json, write_json
+from .sampling import latin_hypercube
 from .paper import OPTIMA, PAPER, Reference
 from .performance import CRITERIA
 from .progress import Progress
@@ -438,8 +439,6 @@ def read_optimum(path) -> OptimisationResult:
 
 def _start_points(problem: Problem, start: dict, starts: int, seed: int, screen: int) -> list:
     """The given start and ``starts - 1`` more: the best screened LHS points, spread out."""
-    from .sampling import latin_hypercube
-
     points = [problem.to_unit(start)]
     if starts <= 1:
         return points

@@ -21,7 +21,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+
+from ._cache import njit
 
 __all__ = [
     "brake_index",
@@ -232,7 +233,7 @@ def choice_code(name: str, value: str) -> float:
     return float(PARAMETERS[name].choices.index(value))
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def brake_index(t_brake, dt_ctrl):
     """Index of the controller period at brake onset, ``round(t_brake / dt_ctrl)``
     (used by the kernels, the criteria and the plots alike)."""

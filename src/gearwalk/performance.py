@@ -35,7 +35,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from ._cache import njit
 
 __all__ = ["CRITERIA", "CRITERIA_UNITS", "criteria", "criteria_from_series", "stft_amplitude",
            "DEFAULT_SETTINGS"]
@@ -72,7 +73,7 @@ def settings_vector(settings: dict | None = None) -> np.ndarray:
                      float(s["sigma_window"])])
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def _fft_inplace(re, im, cos_t, sin_t):
     """Iterative radix-2 FFT of ``re + i im`` (length a power of two)."""
     n = re.size
@@ -104,7 +105,7 @@ def _fft_inplace(re, im, cos_t, sin_t):
         size <<= 1
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def _stft_pair(x, y, k0, n, nwin, hop, amp_x, amp_y):
     """STFT amplitudes of two real signals at once (one complex FFT per frame).
 
@@ -154,7 +155,7 @@ def _stft_pair(x, y, k0, n, nwin, hop, amp_x, amp_y):
     return nfr
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def criteria_kernel(t, x_f, lam, sigma, M_b, n, k_brake, dt_ctrl, settings, out):
     """Compute every criterion from recorded series (indices ``< n``) into ``out``."""
     nwin = int(settings[0])

@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-from numba import njit
 
+from ._cache import njit
 from .bounds import Bounds
 
 __all__ = ["latin_hypercube", "random_lhs", "optimal_lhs", "design_metrics", "Design"]
@@ -56,7 +56,7 @@ def random_lhs(n: int, d: int, seed: int) -> np.ndarray:
     return latin_hypercube(n, d, seed, scramble=False)
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def _ipow(r, q):
     out = 1.0
     for _ in range(q):
@@ -64,12 +64,12 @@ def _ipow(r, q):
     return out
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def _seed(seed):
     np.random.seed(seed)
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def _anneal_setup(X, q):
     """Squared-distance matrix ``D2``, terms ``T = D2^-q`` and their sum ``S``."""
     n, d = X.shape
@@ -91,7 +91,7 @@ def _anneal_setup(X, q):
     return D2, T, S
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def _anneal(X, D2, T, S, q, iterations, temp, cooling, best, best_phi):
     """``iterations`` moves of simulated annealing of phi_p (p = 2q) by in-column swaps.
 

@@ -14,7 +14,8 @@ Stop: ``x_f' < v_stop`` (status ``ok``), ``t >= t_max`` (``t_max``), or a non-fi
 ``|lambda| > 1 rad`` or a tyre deflection beyond ``R_w`` (``diverged``); a run that stops
 before ``t_brake`` is ``no_braking``.
 
-Every compiled function of the package is ``njit(cache=True, error_model="numpy")``: a
+Every compiled function of the package is ``njit(cache=True, error_model="numpy")``
+(:func:`gearwalk._cache.njit`): a
 float division by zero gives ``inf`` or ``nan`` as in NumPy (the divergence checks above then
 record the run as ``diverged``) instead of numba's default Python error model, which tests
 every divisor and would raise ``ZeroDivisionError`` out of the kernel. The results are
@@ -35,10 +36,11 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 import pandas as pd
-from numba import njit, prange, types
+from numba import prange, types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
+from ._cache import njit
 from .control import (N_CS, actuator, actuator_setup, brake, brake_setup,
                       measured_slip, pid, pid_setup, slip_target, target_setup)
 from .integrator import advance, integrator_setup, substeps
@@ -90,7 +92,7 @@ def _voidptr(typingctx, address):
     return types.voidptr(address), codegen
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def _unowned(a):
     """A view of the float64 array ``a`` that numba does not reference-count.
 
@@ -105,7 +107,7 @@ def _unowned(a):
     return numba.carray(_voidptr(a.ctypes.data), a.shape, np.float64)
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def _record(rec, k, t, y, tyre, sig_ref, P_cmd, P_b, M_b):
     """Write row ``k``: every column of COLUMNS, or the LEAN_COLUMNS the criteria need;
     ``tyre`` is ``(delta_t, F_z, R_g, v_w, sigma, f)``."""
@@ -139,7 +141,7 @@ def _record(rec, k, t, y, tyre, sig_ref, P_cmd, P_b, M_b):
     rec[k, C_DELTA] = delta
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def run_packed(p, rec):
     """Simulate one landing (the compiled kernel), recording one row per controller period.
 
@@ -241,14 +243,14 @@ def run_packed(p, rec):
     return rows, status, steps
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def _clock():
     with numba.objmode(t="float64"):
         t = time.perf_counter()
     return t
 
 
-@njit(cache=True, error_model="numpy", parallel=True, nogil=True)
+@njit(parallel=True, nogil=True)
 def _batch(P, settings, buffers, crit, status, steps, run_time):
     n = P.shape[0]
     for i in prange(n):

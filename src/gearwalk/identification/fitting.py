@@ -17,6 +17,7 @@ import pandas as pd
 
 from ..paper import PAPER, Reference
 from ..progress import Progress
+from ..sampling import latin_hypercube
 from .forms import Form, FormResult
 from .scoring import evaluate_values
 from .targets import FAILED_J, TABLE2_QUANTITIES, published_designs
@@ -177,8 +178,6 @@ def identify(form: Form, screen: int = 200, starts: int = 3, spread: float = 0.2
     -------
     FormResult
     """
-    from ..sampling import latin_hypercube
-
     ev = _Evaluator(form, tolerances, threads, reference, table3)
     d = len(form.free)
     U = latin_hypercube(screen, d, seed)

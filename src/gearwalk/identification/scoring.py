@@ -29,11 +29,14 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from ..sampling import latin_hypercube
+from ..sensitivity import rank_correlation
 from ..simulation import simulate_batch
 from .forms import Form, fixed_form
 from .targets import (DEFAULT_TOLERANCES, FAILED_J, TABLE2_QUANTITIES, published_designs,
                       residual_table, secondary_table)
 from ..paper import PAPER, Reference
+
 
 def score(res: pd.DataFrame, tolerances=None, subset=None, secondary=None,
           weight: float = 0.0) -> dict:
@@ -67,8 +70,6 @@ def score(res: pd.DataFrame, tolerances=None, subset=None, secondary=None,
         with ``secondary``: ``n_secondary_met``, ``n_secondary``,
         ``secondary_worst``, ``J_secondary`` (mean ``z^2``).
     """
-    from ..sensitivity import rank_correlation
-
     tol = {**DEFAULT_TOLERANCES, **(tolerances or {})}
     z = res["z"].to_numpy(dtype=float)
     failed = not np.all(np.isfinite(z))
@@ -201,8 +202,6 @@ def statements_summary(secondary: pd.DataFrame, limits=None) -> dict:
 def table3_sample(ranges: dict, n: int, seed: int) -> pd.DataFrame:
     """A seeded Latin hypercube of ``n`` points over Table 3's ``ranges`` (no annealing: the
     reduced design of group C)."""
-    from ..sampling import latin_hypercube
-
     names = list(ranges)
     lo = np.array([ranges[k][0] for k in names], dtype=float)
     hi = np.array([ranges[k][1] for k in names], dtype=float)
@@ -237,7 +236,7 @@ def table3_evidence(model: dict, ranges: dict | None = None, n: int = 120, seed:
         ``spearman`` when the reference has no Table 3.
     """
     from ..paper import TABLE3_RANGES, TABLE3_RESPONSES
-    from ..sensitivity import contributions, rank_correlation
+    from ..sensitivity import contributions
 
     lim = {**GROUP_LIMITS, **(limits or {})}
     ranges = {k: tuple(v) for k, v in (ranges or TABLE3_RANGES).items()}
