@@ -1,10 +1,10 @@
 """Mutation testing of the code that decides the study's results, with mutmut.
 
 Runs ``mutmut run`` on the deciding functions of the modules in ``[tool.mutmut]``
-(pyproject.toml: the identification's targets, scoring, ensemble and ranking; sensitivity;
-the optimisation's constraints and penalty; the Pareto picks; the report's verdicts; the
-config checks) and prints the score per module: killed (or timed out) over tested
-mutants. Survivors are listed with ``mutmut show NAME`` to read them.
+(pyproject.toml: the identification's targets, scoring, ensemble and ranking; the DOE's
+sampling; sensitivity; the optimisation's constraints and penalty; the Pareto picks; the
+report's verdicts; the config checks) and prints the score per module: killed (or timed
+out) over tested mutants. Survivors are listed with ``mutmut show NAME`` to read them.
 
     .venv/bin/python bench/mutation.py            # run, then score (about 10-20 min, 2 cores)
     .venv/bin/python bench/mutation.py --score    # score the last run only
@@ -39,8 +39,11 @@ DECIDING = {
     "gearwalk.identification.ensemble": ["select_ensemble", "_published_effects",
                                          "_reference_effects"],
     "gearwalk.identification.ranking": ["_matches", "_group_columns", "group_rows"],
-    "gearwalk.sensitivity": ["_design_matrix", "_fit", "_shares", "_fit_response",
-                             "_bootstrap", "contributions", "compare_with_paper"],
+    "gearwalk.sampling": ["latin_hypercube", "random_lhs", "anneal", "design_metrics",
+                          "optimal_lhs", "chunk_rows", "gather_chunks"],
+    "gearwalk.sensitivity": ["rank_correlation", "_design_matrix", "_fit", "_shares",
+                             "_fit_response", "_bootstrap", "contributions",
+                             "compare_with_paper"],
     "gearwalk.optimisation": ["references_from", "constraint_limit", "constraint_values",
                               "record", "_evaluations_so_far"],
     "gearwalk.robustness": ["pareto_pick"],

@@ -255,5 +255,8 @@ def test_rank_correlation_is_scipys_spearman():
     assert rank_correlation([1, 2, 3], [3, 2, 1]) == -1.0
     # ranks 1, 2.5, 2.5, 4 and 1, 3.5, 3.5, 2: Pearson 1.5 / 4.5
     assert rank_correlation([1.0, 2.0, 2.0, 4.0], [1.0, 3.0, 3.0, 2.0]) == pytest.approx(1 / 3)
-    for x, y in (([1, 1, 1], [1, 2, 3]), ([1, 2, np.nan], [1, 2, 3]), ([1], [2])):
-        assert np.isnan(rank_correlation(x, y))
+    for x, y in (([1, 1, 1], [1, 2, 3]), ([1, 2, 3], [4, 4, 4]), ([1, 2, np.nan], [1, 2, 3]),
+                 ([1], [2])):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # said, not computed: no RuntimeWarning in a log
+            assert np.isnan(rank_correlation(x, y))

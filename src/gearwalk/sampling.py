@@ -272,11 +272,11 @@ def chunk_rows(n_samples: int, chunks: int, chunk: int) -> np.ndarray:
 def gather_chunks(samples: pd.DataFrame, paths) -> pd.DataFrame:
     """Concatenate DOE chunks after checking them against the samples.
 
-    Every chunk must read back verified (:func:`gearwalk.io.read_parquet`),
-    hold the row count and sample ids its metadata records, carry the samples'
-    parameter values, and together the chunks must cover the sample ids of
-    ``samples`` exactly once each. A chunk that fails is deleted, so that the
-    next workflow run simulates it again, and named in the error.
+    Every chunk must read back verified (:func:`gearwalk.io.read_parquet`), hold
+    the sample ids of its own block of ``samples`` (:func:`chunk_rows`: so the chunks
+    together cover every sample exactly once), the row count and ids its metadata
+    records and the samples' parameter values. A chunk that fails is deleted, so that
+    the next workflow run simulates it again, and named in the error.
 
     Returns
     -------
@@ -306,27 +306,20 @@ def gather_chunks(samples: pd.DataFrame, paths) -> pd.DataFrame:
             if list(ids) != list(want):  # e.g. a valid copy of another chunk
                 raise ResultFileError(f"{path}: holds sample ids {ids[:3].tolist()}..., chunk "
                                       f"{i} of {len(paths)} is {want[:3].tolist()}...")
-            if len(df) != meta.get("n_rows") or list(ids) != meta.get("sample_ids"):
-                raise ResultFileError(f"{path}: holds {len(df)} rows (ids {ids[:3].tolist()}...), "
-                                      f"its metadata records {meta.get('n_rows')}")
-            unknown = sorted(set(ids) - set(ref.index))
-            if unknown:
-                raise ResultFileError(f"{path}: sample ids {unknown[:5]} are not in the samples")
+            if len(df) != meta.get("n_rows"):
+                raise ResultFileError(f"{path}: holds {len(df)} rows, its metadata records "
+                                      f"{meta.get('n_rows')}")
+            if list(ids) != meta.get("sample_ids"):
+                raise ResultFileError(f"{path}: its sample ids are not those its metadata "
+                                      "records")
             if not np.array_equal(df[names].to_numpy(), ref.loc[ids, names].to_numpy()):
                 raise ResultFileError(f"{path}: its parameter values differ from the samples "
                                       "(made from another design)")
             parts.append(df)
         except ResultFileError as exc:
             bad.append((path, str(exc)))
-    if not bad:
+    if not bad:  # each chunk holds its own block of the samples: together, each once
         out = pd.concat(parts, ignore_index=True)
-        counts = out["sample_id"].value_counts()
-        twice = sorted(counts[counts > 1].index.tolist())
-        missing = sorted(set(ref.index) - set(out["sample_id"]))
-        if twice or missing:
-            raise ResultFileError(f"the chunks do not cover the samples once each: sample ids "
-                                  f"{twice[:5]} appear twice, {missing[:5]} are missing "
-                                  f"({len(twice)} and {len(missing)} in all)")
         return out.sort_values("sample_id").reset_index(drop=True), [d.attrs for d in parts]
     for path, _ in bad:
         Path(path).unlink(missing_ok=True)
