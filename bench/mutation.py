@@ -2,8 +2,8 @@
 
 Runs ``mutmut run`` on the deciding functions of the modules in ``[tool.mutmut]``
 (pyproject.toml: the identification's targets, scoring, ensemble and ranking; the DOE's
-sampling; sensitivity; the optimisation's constraints and penalty; the Pareto picks; the
-report's verdicts; the config checks) and prints the score per module: killed (or timed
+sampling; sensitivity; the paper's optimiser emulated; the optimisation's constraints and
+penalty; the Pareto picks; the report's verdicts; the config checks) and prints the score per module: killed (or timed
 out) over tested mutants. Survivors are listed with ``mutmut show NAME`` to read them.
 
     .venv/bin/python bench/mutation.py            # run, then score (about 10-20 min, 2 cores)
@@ -44,6 +44,8 @@ DECIDING = {
     "gearwalk.sensitivity": ["rank_correlation", "_design_matrix", "_fit", "_shares",
                              "_fit_response", "_bootstrap", "contributions",
                              "compare_with_paper"],
+    "gearwalk.paper_search": ["mesh_scale", "patternsearch", "fminsearch", "_Merit.inside",
+                              "_Merit.value", "_Merit.__call__"],
     "gearwalk.optimisation": ["references_from", "constraint_limit", "constraint_values",
                               "record", "_evaluations_so_far"],
     "gearwalk.robustness": ["pareto_pick"],
@@ -70,7 +72,9 @@ def patterns(only=None) -> list[str]:
     for mod, funcs in DECIDING.items():
         if only and only not in mod:
             continue
-        out += [f"{mod}.x_{f}__mutmut_*" for f in funcs]
+        # mutmut's names: module.x_function__mutmut_N, module.xǁClassǁmethod__mutmut_N
+        out += [f"{mod}.x{'ǁ' + f.replace('.', 'ǁ') if '.' in f else '_' + f}__mutmut_*"
+                for f in funcs]
     return out
 
 
@@ -112,10 +116,10 @@ def score(only=None) -> dict:
     per = defaultdict(lambda: {"killed": 0, "survived": 0, "equivalent": 0, "other": 0,
                                "survivors": []})
     for name, code in res.items():
-        m = re.match(r"(.+)\.x_(.+?)__mutmut_\d+$", name)
+        m = re.match(r"(.+)\.x(?:_|ǁ)(.+?)__mutmut_\d+$", name)
         if not m:
             continue
-        mod, func = m.groups()
+        mod, func = m.group(1), m.group(2).replace("ǁ", ".")  # a method as Class.method
         if mod not in DECIDING or func not in DECIDING[mod] or (only and only not in mod):
             continue
         status = _status(code)

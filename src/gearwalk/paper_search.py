@@ -13,9 +13,10 @@ MATLAB's defaults are taken:
   variable's nonzero bounds (``K_p`` in [10, 2000]: 128; ``K_I`` in [0, 3000]: 4096; ``b`` in
   [2, 1000]: 32; ``k_lambda``: 2^21); expansion 2 after a successful poll, contraction 0.5
   after a failed one; a poll point outside the bounds is not evaluated; stop when the mesh
-  size falls below ``mesh_tolerance`` (1e-6) or at the budget. The whole poll is simulated
-  in one batch and the first improving point in MATLAB's order is taken, so the path is
-  MATLAB's while the count of evaluations MATLAB would have made is reported beside.
+  size falls below ``mesh_tolerance`` (1e-6) or when MATLAB's count of evaluations reaches
+  the budget. The whole poll is simulated in one batch and the first improving point in
+  MATLAB's order is taken, so the path is MATLAB's; the budget is MATLAB's count (reported as
+  ``matlab_evaluations``), not the batches' larger one.
 - constraints (Eqs. 15-18): ``augmented_lagrangian`` (MATLAB's default for nonlinear
   constraints is an augmented-Lagrangian pattern search; here the classical
   Powell-Hestenes-Rockafellar form for inequalities, MATLAB's initial penalty 10 and penalty
@@ -106,22 +107,27 @@ def patternsearch(merit: _Merit, x0, scale, mesh=1.0, mesh_tolerance=1.0e-6,
     """MATLAB's GPS positive basis 2N on ``merit`` from the physical point ``x0``.
 
     Returns ``(x, F, mesh, matlab_evaluations)``: the best point, its merit, the final mesh
-    size and the evaluations MATLAB's opportunistic poll would have made.
+    size and the evaluations MATLAB's opportunistic poll made (the start included). The
+    search stops once the mesh is below ``mesh_tolerance`` (a mesh equal to it still polls)
+    or when MATLAB's count reaches ``max_evaluations``, as MATLAB's does: within a poll,
+    after the point that reaches it. The batched polls simulate more points than MATLAB
+    evaluates (the merit's ``evaluations``); the budget is MATLAB's count, not theirs.
     """
     n = len(x0)
     x = np.asarray(x0, dtype=float)
     F = float(merit(x[None, :])[0])
     matlab_evals = 1
-    start = merit.evaluations
     directions = np.vstack([np.eye(n), -np.eye(n)])
-    while mesh >= mesh_tolerance and merit.evaluations - start < max_evaluations:
+    while mesh >= mesh_tolerance and matlab_evals < max_evaluations:
         P = x[None, :] + mesh * scale[None, :] * directions
         inside = np.array([merit.inside(p) for p in P])
         if not inside.any():
             mesh *= contraction
             continue
+        # the poll points MATLAB can still evaluate within its budget, in its order
+        polled = np.flatnonzero(inside)[:max_evaluations - matlab_evals]
         Fp = np.full(len(P), np.inf)
-        Fp[inside] = merit(P[inside])
+        Fp[polled] = merit(P[polled])
         better = np.flatnonzero(Fp < F - 1.0e-12)
         if len(better):
             j = int(better[0])  # MATLAB's order: the first improving poll point
@@ -129,8 +135,9 @@ def patternsearch(merit: _Merit, x0, scale, mesh=1.0, mesh_tolerance=1.0e-6,
             x, F = P[j], float(Fp[j])
             mesh *= expansion
         else:
-            matlab_evals += int(inside.sum())
-            mesh *= contraction
+            matlab_evals += len(polled)
+            if len(polled) == inside.sum():  # a poll cut by the budget ends the search as is
+                mesh *= contraction
     return x, F, mesh, matlab_evals
 
 
@@ -164,7 +171,8 @@ def optimise_as_paper(problem: Problem, start: dict, constraints: str = "augment
     constraints : {'augmented_lagrangian', 'barrier'}
         How the pattern search handles Eqs. 15-18 (fminsearch: always the barrier).
     max_evaluations : int
-        Budget of the pattern search (all its subproblems).
+        Budget of the pattern search over all its subproblems, in MATLAB's count of
+        evaluations (the start included; the batched polls simulate more).
     mesh_tolerance : float
         Mesh size at which a pattern search stops.
     fminsearch_evaluations : int, optional
@@ -192,7 +200,7 @@ def optimise_as_paper(problem: Problem, start: dict, constraints: str = "augment
         merit.mode = "auglag"
         mesh, tol_k, viol_prev = 1.0, 1.0e-2, np.inf
         for outer in range(10):
-            left = max_evaluations - merit.evaluations
+            left = max_evaluations - matlab_evals  # MATLAB's count over all subproblems
             if left <= 0:
                 break
             x, F, mesh, m = patternsearch(merit, x, scale, max(mesh, tol_k * 10.0), tol_k, left)
