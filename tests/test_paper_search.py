@@ -107,8 +107,6 @@ def test_the_budget_is_matlabs_count_and_stops_within_a_poll(budget):
     before = ours.evaluations
     *_, again = patternsearch(ours, x, scale, mesh=0.5, max_evaluations=budget)
     assert again <= budget and ours.evaluations > before
-
-
     # a start with no poll point inside the bounds contracts without evaluating, down to a
     # mesh below the tolerance (a mesh equal to it still polls)
     m = Analytic(f_bowl, g_line, [0.0, 0.0], [0.0, 0.0])
