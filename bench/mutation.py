@@ -3,8 +3,9 @@
 Runs ``mutmut run`` on the deciding functions of the modules in ``[tool.mutmut]``
 (pyproject.toml: the identification's targets, scoring, ensemble and ranking; the DOE's
 sampling; sensitivity; the paper's optimiser emulated; the optimisation's constraints and
-penalty; the Pareto picks; the report's verdicts; the config checks) and prints the score per module: killed (or timed
-out) over tested mutants. Survivors are listed with ``mutmut show NAME`` to read them.
+penalty; the Pareto picks; the report's verdicts; the config checks) and prints the score
+per module: killed (or timed out) over tested mutants. Survivors are listed with ``mutmut
+show NAME`` to read them.
 
     .venv/bin/python bench/mutation.py            # run, then score (about 10-20 min, 2 cores)
     .venv/bin/python bench/mutation.py --score    # score the last run only

@@ -86,7 +86,7 @@ def test_the_batched_poll_walks_matlabs_one_point_path(mode):
     if mode == "barrier":  # stalled on the line x0 + x1 = 1 at (2, -1), short of the
         # constrained optimum (2.043, -1.043): coordinate polls cannot follow a constraint
         assert x.tolist() == [2.0, -1.0] and g_line(x)[0] <= 0.0
-    # the first polls by hand: +e_1 from (0, 0) improves (f 3.76 -> 1.36), mesh 1 -> 2
+    # the first polls by hand: +e_1 from (0, 0) improves (f 6.76 -> 3.16), mesh 1 -> 2
     assert ours.points[0].tolist() == [0.0, 0.0] and ours.points[1].tolist() == [1.0, 0.0]
 
 

@@ -136,7 +136,8 @@ def patternsearch(merit: _Merit, x0, scale, mesh=1.0, mesh_tolerance=1.0e-6,
             mesh *= expansion
         else:
             matlab_evals += len(polled)
-            if len(polled) == inside.sum():  # a poll cut by the budget ends the search as is
+            if len(polled) == inside.sum():  # a whole failed poll; one cut by the budget
+                # ends the search with the mesh as it is
                 mesh *= contraction
     return x, F, mesh, matlab_evals
 

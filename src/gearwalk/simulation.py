@@ -15,14 +15,13 @@ Stop: ``x_f' < v_stop`` (status ``ok``), ``t >= t_max`` (``t_max``), or a non-fi
 before ``t_brake`` is ``no_braking``.
 
 Every compiled function of the package is ``njit(cache=True, error_model="numpy")``
-(:func:`gearwalk._cache.njit`): a
-float division by zero gives ``inf`` or ``nan`` as in NumPy (the divergence checks above then
-record the run as ``diverged``) instead of numba's default Python error model, which tests
-every divisor and would raise ``ZeroDivisionError`` out of the kernel. The results are
-bit-identical otherwise, and numba's default takes 7-9 % longer per landing
-(``bench/bench_simulation.py``, section 5). No ``fastmath`` flag is set: it saved a further
-~8-10 % but rounds differently on CPUs with and without FMA/AVX-512, which the study's "same
-seed, same results" would then hold on one machine only.
+(:func:`gearwalk._cache.njit`): a float division by zero gives ``inf`` or ``nan`` as in NumPy
+(the divergence checks above then record the run as ``diverged``) instead of numba's default
+Python error model, which tests every divisor and would raise ``ZeroDivisionError`` out of the
+kernel. The results are bit-identical otherwise, and numba's default takes 7-9 % longer per
+landing (``bench/bench_simulation.py``, section 5). No ``fastmath`` flag is set: it saved a
+further ~8-10 % but rounds differently on CPUs with and without FMA/AVX-512, which the study's
+"same seed, same results" would then hold on one machine only.
 """
 
 from __future__ import annotations
