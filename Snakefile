@@ -46,3 +46,7 @@ rule all:
         rules.robust.output,
         rules.uncertain.output,
         rules.report.output,
+
+
+# the start check of the results (every rule is known by now)
+include: "workflow/rules/checks.smk"

@@ -593,3 +593,245 @@ def test_plausibility_bounds_are_inclusive_and_every_section_is_read():
     w = plausibility_warnings({"uncertain": {"sink_speeds": [0.5, 9.0]}})
     assert w == ["uncertain.sink_speeds: value 9 is outside 0-3.7 (the certification limit "
                  "sink speed is 3.05 m/s (10 ft/s))"]
+
+
+# --- 5. the third pass (issue 38): decided at start, one line, never a traceback -----------
+
+def _check_all(cfg, cache):
+    """The workflow's start checks of a config, in order: schema, config, baselines."""
+    from gearwalk.config import check_baselines
+
+    msgs = schema_errors(cfg)
+    if msgs:
+        return msgs
+    try:
+        check_config(cfg)
+        check_baselines(cfg, cache_dir=cache)
+    except ConfigError as exc:
+        return [str(exc)]
+    return []
+
+
+START_CASES = [
+    # accepted at start before, then a traceback in the validation job naming no key
+    ("model.M", 1.0e250, ["model: the baseline ends with status 'bottomed'",
+                          "model.M: value 1e+250 is outside 500-400000"]),
+    ("model.sink_speed", 80.0, ["model: the baseline ends with status 'diverged'",
+                                "model.sink_speed: value 80 is outside 0-3.7"]),
+    ("model.t_max", 4.0, ["model.t_max: value 4 s: the baseline stops only at 10.9",
+                          "allowed: model.t_max above 10.9"]),
+    # a stage's own t_max: refused before validation and the optimisations had run
+    ("robust.t_max", 4.0, ["robust.t_max: value 4 s: the baseline stops only at 10.9"]),
+    ("uncertain.t_max", 12.0, ["uncertain.t_max: value 12 s: the baseline on the wet runway "
+                               "at a sink speed of 0.5 m/s stops only at 21."]),
+    ("nsga2.t_max", 8.0, ["nsga2.t_max: value 8 s"]),
+    # physically impossible: the stroke beyond the piston's travel, or beyond full extension
+    ("model.k_s", 5.1e4, ["status 'bottomed'", "model.k_s: value 51000 N/m is more than 5 "
+                                               "times away from the study's 510000"]),
+    ("model.k_s", 1.0e-9, ["status 'bottomed'", "model.k_s: value 1e-09 N/m"]),
+    ("model.c_s", 0.0, ["status 'overextended'", "model.c_s: value 0 N*s/m"]),
+    ("model.R_h", 0.5, ["'R_h', 'R_w': the hub radius R_h=0.5 m must be below the unloaded "
+                        "tyre radius R_w=0.38 m"]),
+    # integer settings given as floats crashed a job (range(), SeedSequence, pymoo)
+    ("doe.chunks", 2.0, ["doe.chunks: value 2.0 is not an integer; allowed: a whole number "
+                         "written without a decimal point (2)"]),
+    ("gsa.chunks", 2.0, ["gsa.chunks: value 2.0 is not an integer"]),
+    ("nsga2.pop_size", 8.0, ["nsga2.pop_size: value 8.0 is not an integer"]),
+    ("doe.seed", 2024.0, ["doe.seed: value 2024.0 is not an integer"]),
+    # failed after the whole search: "needs more than 60 samples", no key
+    ("identification.evidence.table3", {"n": 12, "seed": 3, "regression": "quadratic"},
+     ["identification.evidence.table3.n: value 12 is too few for the quadratic regression "
+      "of Table 3's 9 parameters; allowed: more than 60"]),
+    # two rows for one I_max
+    ("identification.tradeoff.values", [150.0, 80.0, 150.0],
+     ["identification.tradeoff.values: value [150.0, 80.0, 150.0] repeats an entry"]),
+    # the project folder, a parent of it, the home folder, the root, the environment
+    ("results_dir", ".", ["results_dir: value '.' is the project folder"]),
+    ("results_dir", "..", ["results_dir: value '..' is a parent of the project folder"]),
+    ("results_dir", str(Path.home()), ["is the home folder"]),
+    ("results_dir", "/", ["results_dir: value '/'"]),
+    ("results_dir", str(Path(sys.prefix) / "r"), ["the workflow's own files (or its Python "
+                                                  "environment)"]),
+]
+
+
+@pytest.mark.parametrize("path,value,needles", START_CASES,
+                         ids=[f"{c[0]}={c[1]}" for c in START_CASES])
+def test_issue_38_config_cases_are_refused_at_start(path, value, needles, tmp_path,
+                                                    monkeypatch):
+    monkeypatch.chdir(ROOT)  # the project folder the results_dir checks compare with
+    msgs = _check_all(config_with(path, value), tmp_path)
+    assert len(msgs) >= 1, f"{path}={value!r} passed every start check"
+    for needle in needles:
+        assert any(needle in m for m in msgs), (needle, msgs)
+
+
+def test_a_form_name_cannot_leave_the_results_folder():
+    cfg = copy.deepcopy(CONFIG)
+    cfg["identification"]["forms"]["../../escape"] = cfg["identification"]["forms"]["torque_lag"]
+    assert schema_errors(cfg) == ["identification.forms: name '../../escape' is not allowed; "
+                                  "allowed: letters, digits and _, starting with a letter (it "
+                                  "names a folder of the results)"]
+
+
+def test_the_paper_config_passes_every_start_check_and_is_cached(tmp_path, monkeypatch):
+    import gearwalk.config as cfgmod
+
+    monkeypatch.chdir(ROOT)
+    assert _check_all(copy.deepcopy(CONFIG), tmp_path) == []
+    assert (tmp_path / "start_checks.json").is_file()
+
+    def fail(config):
+        raise AssertionError("simulated again")
+
+    monkeypatch.setattr(cfgmod, "_simulate_baselines", fail)
+    assert _check_all(copy.deepcopy(CONFIG), tmp_path) == []  # from the cache
+    with pytest.raises(AssertionError, match="simulated again"):  # another model: not cached
+        _check_all(config_with("model.K_p", 106.0), tmp_path)
+
+
+def test_a_robustness_condition_that_does_not_stop_is_warned_about(tmp_path):
+    from gearwalk.config import check_baselines
+
+    cfg = config_with("model.t_max", 30.0)  # the dry baseline stops; the icy one at 41 s
+    w = check_baselines(cfg, cache_dir=tmp_path)
+    assert len(w) == 3 and all(m.startswith("model.t_max: value 30 s: the baseline on the icy "
+                                            "runway") for m in w), w
+    assert "the robustness grid's runs on this condition would end with status t_max" in w[0]
+
+
+def test_duplicate_yaml_keys_are_refused(tmp_path):
+    from gearwalk.config import check_yaml_file
+    from gearwalk.io import duplicate_keys
+
+    assert duplicate_keys("model:\n  K_p: 105.0\n  K_I: 1.0\n  K_p: 5000.0\n") == [
+        "'K_p' (lines 2 and 4)"]
+    assert duplicate_keys((ROOT / "config" / "config.yaml").read_text()) == []
+    f = tmp_path / "over.yaml"
+    f.write_text("model:\n  K_p: 105.0\n  K_p: 5000.0\n")
+    with pytest.raises(ConfigError, match=r"config file .*over.yaml: gives 'K_p' \(lines 2 and "
+                                          r"3\) twice in one mapping"):
+        check_yaml_file(f, "config file")
+    r = subprocess.run([sys.executable, "-m", "gearwalk", "simulate", "--params", str(f)],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1, r.stderr
+    assert "gives 'K_p' (lines 2 and 3) twice in one mapping" in r.stderr
+
+
+def test_impossible_strut_states_are_a_status_not_ok():
+    for over, status in (({"k_s": 5.1e4}, "bottomed"), ({"k_s": 1.0e-9}, "bottomed"),
+                         ({"c_s": 0.0}, "overextended"), ({}, "ok"),
+                         ({"sink_speed": 3.05}, "ok")):
+        r = gw.simulate(over)
+        s = r.to_frame()["s"]
+        assert r.status == status, (over, r.status)
+        if status == "bottomed":  # stopped at the first period beyond the travel (l2)
+            assert s.iloc[-1] > 0.67 >= s.iloc[-2]
+        elif status == "overextended":
+            assert s.iloc[-1] < -1.0e-3 <= s.iloc[-2]
+        else:
+            assert 0.0 <= s.min() and s.max() < 0.67
+    assert gw.simulate({"k_s": 2.0e5, "stroke_max": 0.3}).status == "bottomed"
+    # a batch records it as it records a divergence: a failed run, infeasible for the
+    # optimisers, left out of the sensitivity
+    from gearwalk.simulation import simulate_batch
+
+    df = simulate_batch([gw.resolve({"k_s": 5.1e4}, "identified"), gw.resolve({}, "identified")])
+    assert list(df["status"]) == ["bottomed", "ok"]
+
+
+@pytest.mark.parametrize("over", ["k_s=5.1e4", "c_s=0"])
+def test_simulate_names_the_implausible_values_behind_an_impossible_run(over):
+    r = subprocess.run([sys.executable, "-m", "gearwalk", "simulate", "--set", over],
+                       capture_output=True, text=True)
+    name = over.split("=")[0]
+    assert f"warning: {name}: value" in r.stderr and "times away from the study's" in r.stderr
+
+
+def test_cli_inputs_that_raised_tracebacks_give_one_line(tmp_path):
+    def run(*args):
+        r = subprocess.run([sys.executable, "-m", "gearwalk", *args], capture_output=True,
+                           text=True, cwd=tmp_path)
+        assert "Traceback" not in r.stderr, r.stderr
+        return r
+
+    other = tmp_path / "other.json"
+    other.write_text('{"a": 1}')
+    r = run("readme", "--summary", str(other), "--check", "--readme", str(ROOT / "README.md"))
+    assert r.returncode == 2 and "not a study summary" in r.stderr and "reference" in r.stderr
+    for raw, kind in ((b"null", "NoneType"), (b"[1, 2]", "list")):
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        f = tmp_path / f"m_{kind}.parquet"
+        pq.write_table(pa.table({"x": [1.0]}).replace_schema_metadata({b"gearwalk": raw}), f)
+        for cmd in (("inspect", str(f)), ("compare", str(f), str(f))):
+            r = run(*cmd)
+            assert r.returncode == 2 and f"its gearwalk metadata is a JSON {kind}, not an " \
+                "object" in r.stderr, r.stderr
+    long = tmp_path / ("a" * 240 + ".parquet")  # its temporary name was longer than 255
+    r = run("simulate", "--out", str(long))
+    assert r.returncode == 0 and long.is_file()
+    r = run("simulate", "--out", str(tmp_path / ("b" * 250 + ".parquet")))
+    assert r.returncode == 2 and "the file name is 258 bytes long; allowed: at most 255" in \
+        r.stderr
+    p = tmp_path / "p.yaml"
+    p.write_text("preset: [identified]\n")
+    r = run("simulate", "--params", str(p))
+    assert r.returncode == 2 and "preset: value ['identified'] is not a parameter set's name" \
+        in r.stderr
+    r = run("simulate", "--config", str(ROOT / "config" / "test.yaml"))  # an overlay: no model
+    assert r.returncode == 0 and "lambda_max" in r.stdout, r.stderr
+
+
+@pytest.mark.parametrize("exc,line", [
+    ("ConfigError('robust.t_max: value 4 s; allowed: more')",
+     "ERROR error: robust.t_max: value 4 s; allowed: more"),
+    ("KeyboardInterrupt()", "ERROR interrupted"),
+    ("SystemError('CPUDispatcher returned a result with an exception set')", None),
+])
+def test_a_stage_ends_a_users_mistake_in_one_line_and_a_bug_with_its_traceback(tmp_path, exc,
+                                                                                line):
+    code = ("from gearwalk.io import setup_logging\nfrom gearwalk.config import ConfigError\n"
+            f"setup_logging({str(tmp_path / 'job.log')!r})\nraise {exc}\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    log = (tmp_path / "job.log").read_text()
+    assert r.returncode != 0
+    if line is None:  # a bug: the traceback, in the log and on the terminal
+        assert "Traceback" in log and "Traceback" in r.stderr
+        return
+    assert "Traceback" not in log and "Traceback" not in r.stderr, r.stderr
+    assert log.count("\n") == 1 and log.strip().endswith(line), log
+
+
+def test_ctrl_c_inside_a_compiled_batch_is_said_as_interrupted():
+    # numba turns the interrupt into "SystemError: CPUDispatcher(...) returned a result with
+    # an exception set", whose context is the KeyboardInterrupt
+    from gearwalk.errors import interrupted
+
+    try:
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt:
+            raise SystemError("CPUDispatcher(<function _batch>) returned a result with an "
+                              "exception set")
+    except SystemError as e:
+        assert interrupted(e)
+    assert not interrupted(ValueError("x"))
+
+
+@pytest.mark.parametrize("argv,runs", [
+    (["/x/.venv/bin/snakemake", "--cores", "2"], True),
+    (["snakemake", "-c2", "--configfile", "a.yaml", "-R", "doe"], True),
+    (["snakemake", "-n"], False), (["snakemake", "-np"], False),
+    (["snakemake", "--list-rules"], False), (["snakemake", "--lint"], False),
+    (["snakemake", "--summary"], False), (["snakemake", "--touch", "--cores", "1"], False),
+    (["snakemake", "--dry-run=true"], False),
+    (["/x/site-packages/snakemake/__main__.py", "--cores", "1"], True),
+    (["python", "-c", "..."], False),  # not Snakemake's command line: nothing deleted
+])
+def test_only_a_run_that_executes_jobs_deletes_damaged_results(argv, runs):
+    # issue 38: even `snakemake --list-rules` deleted files at start
+    from gearwalk.config import runs_jobs
+
+    assert runs_jobs(argv) is runs

@@ -32,7 +32,9 @@ def test_references_self_and_paper(refs):
 def test_failed_run_is_infeasible_not_a_crash(refs):
     pr = Problem({"k_lambda": [1.0, 1746000.0]}, {**MODEL, "c_lambda": 0.0}, refs)
     rec = evaluate(pr, np.array([[0.0], [1.0]]), "test")
-    assert list(rec["status"]) == ["diverged", "ok"]
+    # the free-swinging strut pulls its shock absorber beyond full extension before the gear
+    # passes 1 rad: the first impossible state ends the run (issue 38)
+    assert list(rec["status"]) == ["overextended", "ok"]
     assert rec["penalised"].iloc[0] == FAILED
     assert not rec["feasible"].iloc[0]
     assert np.isinf(rec["g_x_f"].iloc[0])

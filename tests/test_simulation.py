@@ -156,11 +156,14 @@ def test_t_max_is_marked_not_cut_silently():
 
 
 def test_divergence_is_a_status_not_a_crash():
-    # a strut far too soft for the braking load folds the gear: lambda > 1 rad
-    r = gw.simulate({"k_lambda": 1.0, "c_lambda": 0.0})
-    assert r.status == "diverged"
-    df = gw.simulate_batch([{"k_lambda": 1.0, "c_lambda": 0.0}, {}])
-    assert list(df["status"]) == ["diverged", "ok"]
+    # a strut far too soft for the braking load folds the gear: lambda > 1 rad (with a shock
+    # absorber damped ten times the study's, so that its stroke stays within its travel: a
+    # stroke beyond full extension would end the run first, as 'overextended')
+    fold = {"k_lambda": 1.0, "c_lambda": 0.0, "c_s": 2.9e5}
+    r = gw.simulate(fold)
+    assert r.status == "diverged" and abs(r.to_frame()["lambda"].iloc[-1]) > 1.0
+    df = gw.simulate_batch([fold, {}, {"k_lambda": 1.0, "c_lambda": 0.0}])
+    assert list(df["status"]) == ["diverged", "ok", "overextended"]
 
 
 def test_batch_equals_single_runs_and_is_deterministic():

@@ -14,6 +14,7 @@ import pytest
 import yaml
 
 import gearwalk as gw
+from gearwalk.io import read_parquet
 from gearwalk.paper import TABLE7
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -230,6 +231,10 @@ def test_optimisation_settings_do_not_rerun_doe(study):
     ({"doe": {"ranges": {"K_I": [3000.0, 0.0]}}}, "doe.ranges.K_I: range [3000.0, 0.0] is inverted"),
     ({"doe": {"ranges": {"k_tx": [-1.0, 2.0]}}}, "doe.ranges.k_tx: parameter 'k_tx': value -1.0 is out of range"),
     ({"doe": {"ranges": {"K_x": [0.0, 2.0]}}}, "doe.ranges.K_x: unknown parameter 'K_x'"),
+    # issue 38: planned by the dry run before, then a traceback in a job naming no key
+    ({"model": {"M": 1.0e250}}, "model: the baseline ends with status 'bottomed'"),
+    ({"robust": {"t_max": 4.0}}, "robust.t_max: value 4 s: the baseline stops only at 10.9"),
+    ({"doe": {"chunks": 2.0}}, "doe.chunks: value 2.0 is not an integer"),
 ])
 @pytest.mark.xdist_group("bad_config")  # needs no study: beside the small study's worker
 def test_bad_config_fails_at_start(tmp_path, patch, needle):
@@ -239,7 +244,23 @@ def test_bad_config_fails_at_start(tmp_path, patch, needle):
         r = smk(wd, "-n", check=False)
     assert r.returncode != 0
     assert needle in r.stdout + r.stderr
+    assert "Traceback" not in r.stdout + r.stderr
     assert not (wd / "results_test").exists() and not (wd / "results").exists()
+
+
+@pytest.mark.xdist_group("bad_config")
+def test_no_cores_and_duplicate_keys_are_refused_at_start(tmp_path):
+    wd = tmp_path / "bad"
+    shutil.copytree(ROOT / "config", wd / "config")
+    r = subprocess.run([*SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "-d", str(wd),
+                        "--configfile", str(wd / "config" / "test.yaml"), "--cores", "0", "-n"],
+                       capture_output=True, text=True, timeout=120)  # it hung before
+    assert r.returncode != 0 and "--cores: value 0 gives the jobs no core" in r.stdout + r.stderr
+    over = wd / "config" / "over.yaml"
+    over.write_text("model:\n  K_p: 105.0\n  K_p: 5000.0\n")
+    r = smk(wd, "-n", "--configfile", str(wd / "config" / "test.yaml"), str(over), check=False)
+    assert r.returncode != 0 and "gives 'K_p' (lines 2 and 3) twice in one mapping" in \
+        r.stdout + r.stderr
 
 
 FIGURES = ("fig4", "fig6", "ident_trend", "ident_tradeoff_figure", "uncertain_figure",
@@ -350,6 +371,34 @@ def test_slurm_profile_parses_and_plans():
     assert re.search(r"doe_chunk\s+25", r.stdout + r.stderr)
 
 
+def test_a_result_made_with_other_settings_is_found_without_snakemakes_metadata(study,
+                                                                              tmp_path):
+    # issue 38: after rm -rf .snakemake (a common cure for a stale lock) an overlay that
+    # changes NSGA-II's generations and K_p gave "Nothing to be done"; the results' own
+    # provenance records the settings they were made with, and the start check compares them
+    wd = tmp_path / "copy"
+    shutil.copytree(study / "config", wd / "config")
+    shutil.copytree(study / "results_test", wd / "results_test")
+    assert planned(wd) == {}  # copied: the same settings, nothing stale (mtimes kept)
+    before = read_parquet(wd / "results_test" / "pareto" / "front.parquet").attrs[
+        "params"]["nsga2"]
+    over = wd / "config" / "over.yaml"
+    over.write_text("nsga2: {generations: 4}\n")
+    r = smk(wd, "-n", "--configfile", str(wd / "config" / "test.yaml"), str(over))
+    text = r.stdout + r.stderr
+    assert "pareto/front.parquet: was made with other settings than this config's (the config " \
+        "changed rule nsga2's params: nsga2): would be deleted" in text, text
+    assert "doe/" not in text  # what does not depend on it is not touched
+    assert "report/summary.json: was made with other settings" in text  # it shows the config
+    # a real run deletes and makes it again: NSGA-II alone here (its readers follow by mtime)
+    smk(wd, "--configfile", str(wd / "config" / "test.yaml"), str(over), "--allowed-rules",
+        "nsga2", "results_test/pareto/front.parquet")
+    front = read_parquet(wd / "results_test" / "pareto" / "front.parquet")
+    assert front.attrs["params"]["nsga2"] != before  # made with the overlay's settings
+    r = smk(wd, "-n", "--configfile", str(wd / "config" / "test.yaml"), str(over))
+    assert "pareto/front.parquet" not in r.stdout + r.stderr  # now made with them
+
+
 # --- reliability of results on disk (issue 9 section 2); these run last: they rebuild files ---
 
 def test_missing_primary_output_is_rebuilt(study):
@@ -377,7 +426,8 @@ def test_corrupt_doe_chunk_is_named_deleted_and_regenerated(study):
     chunk.write_bytes(bytes(data))
     import os
 
-    os.utime(chunk, (chunk.stat().st_mtime + 5,) * 2)
+    now = __import__("time").time()
+    os.utime(chunk, (now, now))
     # the workflow's start finds it (page checksum), names and deletes it, and the same run
     # simulates the chunk again and gathers (before, the gather failed and a second run was
     # needed); the whole workflow as the target: the rule `doe` alone, whose responses were

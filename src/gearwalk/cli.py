@@ -15,10 +15,11 @@ import re
 import sys
 from pathlib import Path
 
+from .errors import InputError
 from .parameters import PARAMETERS, ParameterError, resolve
 
 
-class CliError(ValueError):
+class CliError(InputError):
     """A command-line input that cannot be used."""
 
 
@@ -51,8 +52,11 @@ def parse_set(items) -> dict:
     return out
 
 
-def read_params_file(path) -> dict:
-    """Parameter values from a YAML (or JSON) file: ``{name: value}`` or a ``model:`` section."""
+def read_params_file(path, config: bool = False) -> dict:
+    """Parameter values from a YAML (or JSON) file: ``{name: value}`` or a ``model:`` section.
+
+    With ``config`` (the file is a study config, ``--config``), a file without a ``model:``
+    section (an overlay of other settings) gives no values."""
     import yaml
 
     path = Path(path)
@@ -63,13 +67,31 @@ def read_params_file(path) -> dict:
     if not path.is_file():
         raise CliError(f"{path}: no such file")
     try:
-        data = yaml.safe_load(path.read_text())
+        text = path.read_text()
+        data = yaml.safe_load(text)
     except (yaml.YAMLError, UnicodeDecodeError) as exc:
         raise CliError(f"{path}: not a YAML file ({exc})") from None
-    if isinstance(data, dict) and isinstance(data.get("model"), dict):
+    from .io import duplicate_keys
+
+    dups = duplicate_keys(text)
+    if dups:
+        raise CliError(f"{path}: gives {', '.join(dups)} twice in one mapping (YAML keeps "
+                       "only the last, silently); allowed: each key once")
+    if isinstance(data, dict) and "model" in data:
+        if not isinstance(data["model"], dict):
+            raise CliError(f"{path}: model: value {data['model']!r} is not a mapping of "
+                           "parameter names to values")
         data = data["model"]
+    elif config:
+        # a study config without a model: section (an overlay such as config/test.yaml)
+        # leaves the study's model as it is
+        return {}
     if not isinstance(data, dict):
         raise CliError(f"{path}: expected a mapping of parameter names to values")
+    preset = data.get("preset")
+    if preset is not None and not isinstance(preset, str):
+        raise CliError(f"{path}: preset: value {preset!r} is not a parameter set's name; "
+                       "allowed: one name (python -m gearwalk sets lists them) or null")
     return data
 
 
@@ -79,6 +101,12 @@ def check_output(path, what: str, suffixes) -> Path:
     if path.suffix.lower() not in suffixes:
         raise CliError(f"{what} {path}: unknown file type {path.suffix or '(none)'!r}; allowed: "
                        + ", ".join(sorted(suffixes)))
+    from .io import MAX_NAME
+
+    if len(os.fsencode(path.name)) > MAX_NAME:
+        raise CliError(f"{what} {path.name[:40]}...: the file name is "
+                       f"{len(os.fsencode(path.name))} bytes long; allowed: at most "
+                       f"{MAX_NAME} (the file system's limit)")
     if path.is_dir():
         raise CliError(f"{what} {path}: is a directory; give a file name")
     parent = path.parent
@@ -115,9 +143,9 @@ def _plot_suffixes():
 def _cmd_simulate(args) -> int:
     model = args.model
     overrides = {}
-    for path in (args.config, args.params):  # a file's `preset:` names its parameter set
-        if path:
-            data = dict(read_params_file(path))
+    for path, is_config in ((args.config, True), (args.params, False)):
+        if path:  # a file's `preset:` names its parameter set
+            data = dict(read_params_file(path, config=is_config))
             if "preset" in data:
                 model = data.pop("preset")
             overrides.update(data)
@@ -332,7 +360,10 @@ def _cmd_readme(args) -> int:
         text = Path(args.readme).read_text()
         from .io import read_json
 
-        want = readme.render(read_json(summary))
+        try:
+            want = readme.render(read_json(summary))
+        except InputError as exc:
+            raise CliError(f"{summary}: {exc}") from None
         have = readme.blocks(text)
         stale = [k for k in have if have[k] != want.get(k, have[k])]
         if stale:
@@ -340,7 +371,10 @@ def _cmd_readme(args) -> int:
                            "run python -m gearwalk readme")
         print(f"{args.readme}: every results block agrees with {summary}")
         return 0
-    changed = readme.update(args.readme, summary)
+    try:
+        changed = readme.update(args.readme, summary)
+    except InputError as exc:
+        raise CliError(f"{summary}: {exc}") from None
     print(f"{args.readme}: {'updated' if changed else 'already up to date'} from {summary}")
     return 0
 

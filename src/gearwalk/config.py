@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import itertools
 
+from .errors import InputError
 from .parameters import PARAMETERS, ParameterError, check_value, resolve
 from .performance import settings_vector
 
@@ -17,7 +18,7 @@ from .performance import settings_vector
 MAX_CORNER_RANGES = 12
 
 
-class ConfigError(ValueError):
+class ConfigError(InputError):
     """A configuration value that the study cannot run with."""
 
 
@@ -31,18 +32,39 @@ def schema_errors(config: dict, schema_path) -> list[str]:
     import yaml
 
     schema = yaml.safe_load(Path(schema_path).read_text())
+    # JSON Schema counts 2.0 as an integer; Python's range(), numpy's seeds and the sample
+    # counts do not (a float count crashed a job after the start check): a whole number
+    # written with a decimal point is refused here
+    strict = jsonschema.validators.extend(
+        jsonschema.Draft202012Validator,
+        type_checker=jsonschema.Draft202012Validator.TYPE_CHECKER.redefine(
+            "integer", lambda _, v: isinstance(v, int) and not isinstance(v, bool)))
     out = []
-    for e in sorted(jsonschema.Draft202012Validator(schema).iter_errors(config),
+    for e in sorted(strict(schema).iter_errors(config),
                     key=lambda e: list(map(str, e.absolute_path))):
         where = ".".join(map(str, e.absolute_path)) or "config"
         if e.context:  # oneOf/anyOf: "is not valid under any of the given schemas" says
             best = max(e.context, key=lambda c: (len(c.absolute_path),  # nothing; name the
                                                  c.validator != "type"))  # deepest fault
             sub = ".".join(map(str, best.absolute_path)) or where
-            out.append(f"{sub}: {best.message}")
+            out.append(f"{sub}: {_schema_message(best)}")
             continue
-        out.append(f"{where}: {e.message}")
+        out.append(f"{where}: {_schema_message(e)}")
     return out
+
+
+def _schema_message(e) -> str:
+    """jsonschema's message, said plainer where it is terse."""
+    if e.validator == "type" and "integer" in (e.validator_value if isinstance(
+            e.validator_value, list) else [e.validator_value]) and isinstance(e.instance, float):
+        return (f"value {e.instance!r} is not an integer; allowed: a whole number written "
+                f"without a decimal point ({int(e.instance) if e.instance.is_integer() else 'e.g. 2'})")
+    if e.validator == "uniqueItems":
+        return f"value {e.instance!r} repeats an entry; allowed: each entry once"
+    if e.validator == "pattern" and e.validator_value == "^[A-Za-z][A-Za-z0-9_]*$":
+        return (f"name {e.instance!r} is not allowed; allowed: letters, digits and _, starting "
+                "with a letter (it names a folder of the results)")
+    return e.message
 
 
 def check_ranges(where: str, ranges: dict, model: dict | None = None) -> None:
@@ -136,10 +158,12 @@ def check_unique(key: str, values) -> None:
                           "entry once")
 
 
-def check_results_dir(value) -> None:
+def check_results_dir(value, project=None) -> None:
     """``results_dir``: a folder (or a path that can become one), not a file, where this
     user can write (a file is made and removed in it, or in the nearest existing folder
-    above it)."""
+    above it); a folder of its own: not the project folder (``project``, default the
+    working folder) or one of its parents, the home folder, ``/``, nor inside the
+    package's, the workflow's or the Python environment's files."""
     from pathlib import Path
 
     p = Path(str(value))
@@ -147,14 +171,6 @@ def check_results_dir(value) -> None:
         raise ConfigError(f"results_dir: value {str(value)!r} starts with '~', which Snakemake "
                           "does not expand (a folder named '~' would be made here); allowed: "
                           "the path written out")
-    here = p.resolve()
-    src = Path(__file__).resolve().parents[1]  # the package's source (src/ of a checkout)
-    for inside in (src, *(Path.cwd() / d for d in ("workflow", "config", ".snakemake"))):
-        inside = inside.resolve()
-        if here == inside or inside in here.parents:
-            raise ConfigError(f"results_dir: value {str(value)!r} lies in {str(inside)!r}, "
-                              "the workflow's own files; allowed: a folder of its own (e.g. "
-                              "results_mine)")
     if p.exists() and not p.is_dir():
         raise ConfigError(f"results_dir: value {str(value)!r} is an existing file; allowed: a "
                           "folder, or a path where one can be made")
@@ -162,6 +178,32 @@ def check_results_dir(value) -> None:
     if parent is not None and not parent.is_dir():
         raise ConfigError(f"results_dir: value {str(value)!r} lies under the file "
                           f"{str(parent)!r}; allowed: a folder path")
+    here = p.resolve()
+    src = Path(__file__).resolve().parents[1]  # the package's source (src/ of a checkout)
+    import sys
+
+    project = Path(project or Path.cwd()).resolve()
+    # a folder that holds more than the results: the start check would look through the
+    # user's own files there (and the outputs would land among them)
+    for what, folder in (("the project folder", project), ("the working folder", Path.cwd()),
+                         ("the home folder", Path.home()), ("the file system's root",
+                                                            Path("/"))):
+        if here == folder.resolve():
+            raise ConfigError(f"results_dir: value {str(value)!r} is {what} ({str(here)!r}); "
+                              "allowed: a folder of its own (e.g. results_mine)")
+    for what, folder in (("the project folder", project), ("the working folder", Path.cwd())):
+        if here in folder.resolve().parents:
+            raise ConfigError(f"results_dir: value {str(value)!r} is a parent of {what} "
+                              f"{str(folder.resolve())!r}; allowed: a folder of its own (e.g. "
+                              "results_mine)")
+    for inside in (src, Path(sys.prefix),
+                   *(project / d for d in ("workflow", "config", ".snakemake", ".git",
+                                            "src", "tests", "docs", "bench"))):
+        inside = inside.resolve()
+        if here == inside or inside in here.parents:
+            raise ConfigError(f"results_dir: value {str(value)!r} lies in {str(inside)!r}, "
+                              "the workflow's own files (or its Python environment); allowed: "
+                              "a folder of its own (e.g. results_mine)")
     if parent is not None:  # os.access says yes under /proc as root: try it
         import os
         import tempfile
@@ -189,19 +231,41 @@ PLAUSIBLE = {
 }
 
 
+# springs and dampers more than this factor away from the study's published values (Table 1,
+# Table B.1) are warned about: a unit slip (k_lambda per degree is 57 times too small) or a
+# lost zero (k_s 5.1e4) gives a landing no gear has, which the model still integrates
+STIFFNESS_FACTOR = 5.0
+STIFFNESS = ("k_s", "c_s", "k_t", "k_lambda", "c_lambda", "k_tx", "c_tx")
+
+
 def _plausible(key: str, name: str, v) -> list[str]:
+    """The warning for one value of parameter ``name`` at config key ``key`` (empty when
+    plausible, or not a number)."""
+    if not isinstance(v, (int, float)) or isinstance(v, bool):
+        return []
+    if name in STIFFNESS:
+        ref = PARAMETERS[name].default
+        if not ref / STIFFNESS_FACTOR <= v <= ref * STIFFNESS_FACTOR:
+            return [f"{key}: value {v:g} {PARAMETERS[name].unit} is more than "
+                    f"{STIFFNESS_FACTOR:g} times away from the study's {ref:g} (Tables 1 and "
+                    "B.1): a unit slip or a lost digit?"]
+        return []
     lo, hi, why = PLAUSIBLE[name]
-    if isinstance(v, (int, float)) and not isinstance(v, bool) and not lo <= v <= hi:
+    if not lo <= v <= hi:
         return [f"{key}: value {v:g} is outside {lo:g}-{hi:g} ({why})"]
     return []
 
 
 def model_warnings(params: dict, prefix: str = "model.") -> list[str]:
-    """The legitimate but suspicious values of one parameter dict (:data:`PLAUSIBLE`, and
+    """The legitimate but suspicious values of one parameter dict (:data:`PLAUSIBLE`, a
+    spring or damper more than :data:`STIFFNESS_FACTOR` times from the study's value, and
     ``v_stop`` above half of ``v_0``), each key written ``prefix + name``; empty when
     nothing is suspicious. The command line says them for its runs too."""
     out = []
     for name in PLAUSIBLE:
+        if name in params:
+            out += _plausible(f"{prefix}{name}", name, params[name])
+    for name in STIFFNESS:
         if name in params:
             out += _plausible(f"{prefix}{name}", name, params[name])
     v0, vs = params.get("v_0"), params.get("v_stop")
@@ -224,7 +288,7 @@ def plausibility_warnings(config: dict) -> list[str]:
             out += _plausible(f"{sec}.sink_speeds", "sink_speed", v)
     for key, ranges in _all_ranges(config):  # each end of a searched range
         for name, ends in (ranges or {}).items():
-            if name in PLAUSIBLE and isinstance(ends, (list, tuple)):
+            if (name in PLAUSIBLE or name in STIFFNESS) and isinstance(ends, (list, tuple)):
                 for v in ends:
                     out += _plausible(f"{key}.{name}", name, v)
     return out + _evidence_warnings(config)
@@ -396,6 +460,16 @@ def check_identification(ident: dict, config: dict) -> None:
             if not lo <= v <= hi:
                 raise ConfigError(f"identification.tradeoff.values: {v!r} is outside "
                                   f"{trade['parameter']}'s range [{lo}, {hi}]")
+    t3 = (ident.get("evidence") or {}).get("table3") or {}
+    if t3.get("regression") == "quadratic":
+        from .paper import TABLE3_RANGES
+
+        need = regression_terms(len(TABLE3_RANGES), "quadratic") + 5
+        if t3.get("n", 0) <= need:
+            raise ConfigError(f"identification.evidence.table3.n: value {t3.get('n')} is too "
+                              f"few for the quadratic regression of Table 3's "
+                              f"{len(TABLE3_RANGES)} parameters; allowed: more than {need} "
+                              "(its terms + 5), or regression: linear")
     cases = (config.get("optimisation") or {}).get("cases", {})
     for c in ident["ensemble"]["cases"]:
         if c not in cases:
@@ -444,7 +518,24 @@ def check_uncertain(u: dict, config: dict, model: dict) -> None:
         raise ConfigError(f"uncertain.t_max: {exc}") from None
 
 
-def check_config(config: dict) -> None:
+def check_yaml_file(path, what: str) -> None:
+    """Refuse a YAML file (a config file, a reference-data or parameter file) that gives a
+    key twice in one mapping: ``what`` names it in the message."""
+    from pathlib import Path
+
+    try:
+        text = Path(path).read_text()
+    except (OSError, UnicodeDecodeError):
+        return  # the reader names it
+    from .io import duplicate_keys
+
+    dups = duplicate_keys(text)
+    if dups:
+        raise ConfigError(f"{what} {path}: gives {', '.join(dups)} twice in one mapping (YAML "
+                          "keeps only the last, silently); allowed: each key once")
+
+
+def check_config(config: dict, project=None) -> None:
     """Check a whole study configuration; raise :class:`ConfigError` on the first fault.
 
     Checked at workflow start, before any job runs (README, "Bad input"): the model
@@ -463,13 +554,14 @@ def check_config(config: dict) -> None:
         raise ConfigError("identification.forms: every form was removed; allowed: at least "
                           "one (the study's model is identified as one of them)")
     if "results_dir" in config:
-        check_results_dir(config["results_dir"])
+        check_results_dir(config["results_dir"], project)
     model = study_model(config.get("model"))
     if config.get("uncertain"):
         check_uncertain(config["uncertain"], config, model)
     if config.get("reference_data"):
         from .paper import REFERENCES, load_reference
 
+        check_yaml_file(config["reference_data"], "reference_data:")
         try:
             ref = load_reference(config["reference_data"])
         except (ValueError, OSError) as exc:
@@ -559,3 +651,214 @@ def check_config(config: dict) -> None:
         if rob["figure_design"] not in designs:
             raise ConfigError(f"robustness.figure_design: value {rob['figure_design']!r} is not "
                               f"a design; allowed: {', '.join(designs)}")
+
+
+# --- the baseline at start ---------------------------------------------------------------
+
+START_CHECKS = "start_checks.json"  # outcomes of check_baselines, by a digest of its runs
+START_CHECKS_KEPT = 256
+
+
+def baseline_runs(config: dict) -> list[dict]:
+    """The baseline runs a config implies, one per stage that has its own ``t_max`` or
+    conditions: ``{"key", "t_max", "runway", "sink_speed", "refuse"}`` (``refuse`` False:
+    a run whose failure is only warned about, e.g. a robustness grid cell, which the grid
+    records with its status)."""
+    config = without_removed(config)
+    model = study_model(config.get("model"))
+    nominal = (model["runway"], float(model["sink_speed"]))
+    runs = [{"key": "model", "t_max": float(model["t_max"]), "condition": nominal,
+             "refuse": True}]
+    if config.get("nsga2"):
+        runs.append({"key": "nsga2", "t_max": float(config["nsga2"]["t_max"]),
+                     "condition": nominal, "refuse": True})
+    rob = config.get("robustness") or {}
+    grid = [(rw, float(v)) for rw in rob.get("runways", []) for v in rob.get("sink_speeds", [])]
+    if config.get("robust") and grid:
+        runs += [{"key": "robust", "t_max": float(config["robust"]["t_max"]), "condition": c,
+                  "refuse": True} for c in grid]
+    u = config.get("uncertain") or {}
+    if u:
+        runs += [{"key": "uncertain", "t_max": float(u["t_max"]), "condition": (rw, float(v)),
+                  "refuse": True} for rw in u.get("runways", []) for v in u.get("sink_speeds", [])]
+    runs += [{"key": "model", "t_max": float(model["t_max"]), "condition": c,
+              "refuse": False} for c in grid if c != nominal]
+    return runs
+
+
+def _where(condition, nominal) -> str:
+    rw, v = condition
+    return "" if condition == nominal else f" on the {rw} runway at a sink speed of {v:g} m/s"
+
+
+def _simulate_baselines(config: dict) -> dict:
+    """Simulate what :func:`baseline_runs` needs (each condition once, long enough to say
+    when it stops) and judge it: ``{"faults": [...], "warnings": [...]}``."""
+    from .parameters import MAX_PERIODS
+    from .simulation import simulate
+    from .validation import baseline_fault
+
+    config = without_removed(config)
+    model = study_model(config.get("model"))
+    settings = config.get("criteria")
+    runs = baseline_runs(config)
+    nominal = runs[0]["condition"]
+    hints = model_warnings(model)
+    faults, warnings = [], []
+    for cond in dict.fromkeys(r["condition"] for r in runs):
+        mine = [r for r in runs if r["condition"] == cond]
+        need = max(r["t_max"] for r in mine)
+        t_sim = min(max(2.0 * need, 120.0), MAX_PERIODS * model["dt_ctrl"])
+        res = simulate({**model, "runway": cond[0], "sink_speed": cond[1], "t_max": t_sim},
+                       model=None)
+        where = _where(cond, nominal)
+        t_stop = float(res.series[-1, 0]) if res.status == "ok" else None
+        for r in mine:
+            out = faults if r["refuse"] else warnings
+            if res.status == "ok" and t_stop <= r["t_max"]:
+                if r["key"] == "model" and cond == nominal:  # the references of Eqs. 15-18
+                    fault, _ = baseline_fault(res, settings, "model")
+                    if fault:
+                        out.append(fault)
+                continue
+            if res.status == "ok":
+                msg = (f"{r['key']}.t_max: value {r['t_max']:g} s: the baseline{where} stops "
+                       f"only at {t_stop:.2f} s; allowed: {r['key']}.t_max above "
+                       f"{t_stop:.2f} s")
+                if not r["refuse"]:
+                    msg += (" (the robustness grid's runs on this condition would end with "
+                            "status t_max)")
+            else:
+                msg, _ = baseline_fault(res, settings, r["key"], where)
+                if res.status == "t_max":
+                    msg = msg.replace(f"{r['key']}.t_max = {t_sim:g} s",
+                                      f"{t_sim:g} s (beyond {r['key']}.t_max = "
+                                      f"{r['t_max']:g} s)")
+                if hints:
+                    msg += "; the implausible values that may cause it: " + "; ".join(hints)
+            if msg not in out:
+                out.append(msg)
+    return {"faults": faults, "warnings": warnings}
+
+
+def check_baselines(config: dict, cache_dir=None) -> list[str]:
+    """Simulate the baseline once per condition the config implies (:func:`baseline_runs`:
+    the model's, NSGA-II's ``t_max``, the robust and uncertain stages' conditions and
+    ``t_max``, the robustness grid) and refuse, before any job runs, a baseline that
+    diverges, bottoms, does not stop within its stage's ``t_max`` or cannot brake (the
+    message names the key, its value and what is allowed, and the implausible values that
+    may cause it). A few runs, well under a second once the simulator is compiled; the
+    outcome is cached by a digest of the code and the runs, so that a repeated Snakemake
+    call does not simulate again.
+
+    Returns
+    -------
+    list of str
+        Warnings (a robustness grid cell that will not stop within ``model.t_max``).
+
+    Raises
+    ------
+    ConfigError
+        The first fault.
+    """
+    import hashlib
+    import json
+    import os
+    from pathlib import Path
+
+    from ._cache import source_digest
+
+    runs = baseline_runs(config)
+    key = hashlib.sha256(json.dumps(
+        {"code": source_digest(), "runs": runs, "criteria": config.get("criteria"),
+         "model": study_model(without_removed(config).get("model"))},
+        sort_keys=True, default=str).encode()).hexdigest()[:24]
+    root = Path(cache_dir or os.environ.get("GEARWALK_CACHE_DIR",
+                                            Path.home() / ".cache" / "gearwalk"))
+    store = root / START_CHECKS
+    try:
+        cache = json.loads(store.read_text())
+        cache = cache if isinstance(cache, dict) else {}
+    except (OSError, ValueError):
+        cache = {}
+    outcome = cache.get(key)
+    if not (isinstance(outcome, dict) and isinstance(outcome.get("faults"), list)):
+        outcome = _simulate_baselines(config)
+        cache.pop(key, None)
+        cache[key] = outcome
+        for old in list(cache)[:-START_CHECKS_KEPT]:
+            del cache[old]
+        try:
+            from .io import atomic_path
+
+            with atomic_path(store) as tmp:
+                tmp.write_text(json.dumps(cache) + "\n")
+        except OSError:
+            pass  # no cache: simulated again next time
+    if outcome["faults"]:
+        raise ConfigError(outcome["faults"][0])
+    return list(outcome["warnings"])
+
+
+# Snakemake's options that run no job (or only plan them): the start check then deletes
+# nothing it finds damaged, it only says what it would delete
+NO_JOB_OPTIONS = frozenset({
+    "-n", "--dry-run", "--dryrun", "-l", "--list", "--list-rules", "--list-target-rules",
+    "--lt", "--lint", "-S", "--summary", "-D", "--detailed-summary", "--dag", "--rulegraph",
+    "--filegraph", "--d3dag", "--unlock", "--cleanup-metadata", "--cm", "--list-changes",
+    "--lc", "--list-untracked", "--lu", "--list-input-changes", "--li",
+    "--list-params-changes", "--lp", "--list-code-changes", "--lt", "--archive", "--report",
+    "--containerize", "--export-cwl", "--print-compilation", "--delete-all-output",
+    "--delete-temp-output", "--cleanup-shadow", "--list-conda-envs", "--conda-create-envs-only",
+    "--touch", "-t", "--version", "-v", "-h", "--help", "--generate-unit-tests",
+    "--conda-cleanup-envs", "--compile-wrappers"})
+
+
+def runs_jobs(argv) -> bool:
+    """Whether a Snakemake command line (``sys.argv``) runs jobs: not one of
+    :data:`NO_JOB_OPTIONS` (short flags combined, ``-np``, included). A process that is not
+    Snakemake's command line (the API, a test) counts as one that runs none."""
+    argv = [str(a) for a in argv]
+    if not argv or "snakemake" not in argv[0]:  # .venv/bin/snakemake, .../snakemake/__main__.py
+        return False
+    for a in argv[1:]:
+        flag = a.split("=", 1)[0]
+        if flag in NO_JOB_OPTIONS:
+            return False
+        if a.startswith("-") and not a.startswith("--") and a[1:].isalpha() and any(
+                f"-{c}" in NO_JOB_OPTIONS for c in a[1:]):
+            return False
+    return True
+
+
+def output_specs(rules, results: str) -> list:
+    """The outputs of a Snakemake workflow's ``rules`` under the folder ``results``, as the
+    start check of the results knows them (:class:`gearwalk.io.OutputSpec`): each rule's
+    named outputs, their wildcard patterns and regular expressions (Snakemake's, with the
+    rule's wildcard constraints), and the digests of the rule's ``params:`` under the
+    config (a params function is called with the wildcards, as Snakemake calls it)."""
+    import re
+
+    from .io import OutputSpec, params_digests
+
+    class Wildcards(dict):
+        __getattr__ = dict.__getitem__  # wc.form as well as wc["form"]
+
+    def params_of(rl):
+        def digests(wildcards):
+            wc = Wildcards(wildcards)
+            return params_digests({name: value(wc) if callable(value) else value
+                                   for name, value in rl.params.items()})
+        return digests
+
+    prefix = results.rstrip("/") + "/"
+    specs = []
+    for rl in rules:
+        for key, f in rl.output.items():
+            pattern = re.sub(r"\{([^{},]+),[^{}]*\}", r"{\1}", str(f))  # constraints off
+            regex = f.regex().pattern
+            if not pattern.startswith(prefix) or not regex.startswith(re.escape(prefix)):
+                continue  # not under the results folder
+            specs.append(OutputSpec(rl.name, key, pattern[len(prefix):],
+                                    regex[len(re.escape(prefix)):].rstrip("$"), params_of(rl)))
+    return specs

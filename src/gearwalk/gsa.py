@@ -23,6 +23,7 @@ import numpy as np
 import pandas as pd
 from scipy.stats import spearmanr
 
+from .errors import InputError
 from .bounds import Bounds
 
 __all__ = ["saltelli_design", "sample_indices", "sobol_indices", "agreement", "GSA_OUTPUTS"]
@@ -48,7 +49,7 @@ def saltelli_design(bounds: Bounds, n: int, seed: int) -> pd.DataFrame:
     from SALib.sample import sobol
 
     if n < 2 or n & (n - 1):
-        raise ValueError(f"gsa setting 'n_base': value {n} must be a power of two >= 2 "
+        raise InputError(f"gsa setting 'n_base': value {n} must be a power of two >= 2 "
                          "(the balance of the Sobol' sequence)")
     X = sobol.sample(_problem(bounds), n, calc_second_order=False, scramble=True, seed=seed)
     df = pd.DataFrame(X, columns=list(bounds.names))

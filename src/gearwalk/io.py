@@ -21,6 +21,8 @@ import logging
 import os
 import re
 import sys
+import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -28,10 +30,13 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from .errors import InputError
+
 META_KEY = b"gearwalk"
+MAX_NAME = 255  # bytes of a file name on the common file systems (ext4, xfs, btrfs, tmpfs)
 
 
-class ResultFileError(ValueError):
+class ResultFileError(InputError):
     """A result file that is missing, unreadable, corrupt or inconsistent."""
 
 
@@ -67,6 +72,9 @@ def atomic_path(path):
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}{path.suffix}")
+    if len(os.fsencode(tmp.name)) > MAX_NAME:  # a long name: its temporary one must fit too
+        short = hashlib.sha1(path.name.encode()).hexdigest()[:12]
+        tmp = path.with_name(f".{short}.tmp{os.getpid()}{path.suffix}")
     try:
         yield tmp
         os.replace(tmp, path)
@@ -86,6 +94,93 @@ def result_name(path) -> str:
     return f"{path.parent.name}/{name}"
 
 
+# --- the job a result is written by -------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Job:
+    """The workflow job that writes results: its rule, its named outputs, its wildcards and
+    a digest of each of its ``params:`` (:func:`params_digests`). Every result written to
+    one of its outputs records them (``rule``, ``output``, ``wildcards``, ``params``), so
+    that the workflow's start check (:func:`verify_results`) can tell a result from a copy
+    of another, from a file of another kind, and from one made with other settings."""
+
+    rule: str
+    outputs: dict  # normalised path -> output name
+    wildcards: dict
+    params: dict
+
+    def provenance(self, path) -> dict:
+        """The provenance of a result written to ``path``: empty when ``path`` is not one
+        of the job's outputs."""
+        key = self.outputs.get(_normalised(path))
+        if key is None:
+            return {}
+        return {"rule": self.rule, "output": key, "wildcards": dict(self.wildcards),
+                "params": dict(self.params)}
+
+
+_JOB: Job | None = None
+
+
+def _normalised(path) -> str:
+    """An absolute, normalised path, a temporary name of :func:`atomic_path` read as its
+    final one."""
+    path = Path(path)
+    m = re.fullmatch(r"\.(.*)\.tmp\d+(\.[^.]*)?", path.name)
+    if m:
+        path = path.with_name(m.group(1) + (m.group(2) or ""))
+    return os.path.normpath(os.path.abspath(path))
+
+
+def params_digests(params: dict) -> dict:
+    """``{name: digest}`` of a rule's ``params:`` (SHA-256 of each value's sorted JSON, 16
+    hex digits): what a result records of the settings it was made with, and what the
+    workflow's start check compares with the config's."""
+    return {str(k): hashlib.sha256(json.dumps(v, sort_keys=True, default=str).encode())
+            .hexdigest()[:16] for k, v in params.items()}
+
+
+def set_job(rule: str | None, outputs: dict | None = None, wildcards: dict | None = None,
+            params: dict | None = None) -> Job | None:
+    """Declare the job whose results are written from now on (``rule`` None: none).
+
+    Parameters
+    ----------
+    rule : str or None
+        The rule's name.
+    outputs : dict
+        ``{output name: path}``, the job's named outputs.
+    wildcards : dict
+        The job's wildcards (``{name: value}`` as strings).
+    params : dict
+        The job's ``params:`` values (plain Python values), recorded as digests.
+    """
+    global _JOB
+    if rule is None:
+        _JOB = None
+        return None
+    _JOB = Job(rule, {_normalised(p): k for k, p in (outputs or {}).items()},
+               {str(k): str(v) for k, v in (wildcards or {}).items()},
+               params_digests(params or {}))
+    return _JOB
+
+
+def job_provenance(path) -> dict:
+    """What a result written to ``path`` records of the job writing it (empty outside a
+    job, or for a path that is not one of its outputs)."""
+    return _JOB.provenance(path) if _JOB is not None else {}
+
+
+def start_job(sm, name: str = "gearwalk") -> logging.Logger:
+    """A workflow script's first call: declare its job (:func:`set_job`, from the
+    ``snakemake`` object's rule, named outputs, wildcards and params) and set up its
+    logging (:func:`setup_logging` to the rule's log). Returns the logger."""
+    set_job(sm.rule, dict(sm.output.items()), dict(sm.wildcards.items()),
+            dict(sm.params.items()))
+    return setup_logging(sm.log[0] if len(sm.log) else None, name)
+
+
 def write_parquet(df: pd.DataFrame, path, units: dict | None = None,
                   metadata: dict | None = None) -> None:
     """Write ``df`` to ``path`` with units and provenance in the schema metadata.
@@ -101,6 +196,7 @@ def write_parquet(df: pd.DataFrame, path, units: dict | None = None,
                       **{k: v for k, v in (units or {}).items() if k in df.columns}}}
     meta.update(metadata or {})
     meta["file"] = result_name(path)
+    meta.update(job_provenance(path))
     meta = json.loads(json.dumps(meta, default=str))  # as it will read back
     meta["digest"] = _digest(table.to_pandas(), meta)
     old = table.schema.metadata or {}
@@ -130,10 +226,16 @@ def read_parquet(path, verify: bool = True) -> pd.DataFrame:
         table = pq.read_table(path, page_checksum_verification=True)
         raw = (table.schema.metadata or {}).get(META_KEY)
         meta = json.loads(raw) if raw is not None else {}
+        if not isinstance(meta, dict):
+            raise ResultFileError(f"{path}: its gearwalk metadata is a JSON "
+                                  f"{type(meta).__name__}, not an object (the file was not "
+                                  "written by gearwalk, or was edited)")
         df = table.to_pandas()
         # the footer holds the metadata twice (its own and inside the Arrow schema); a bit
         # flipped in either's name or text makes them differ
         footer = (pq.read_metadata(path).metadata or {}).get(META_KEY)
+    except ResultFileError:
+        raise
     except Exception as exc:  # pyarrow raises several types for broken files
         raise ResultFileError(f"{path}: unreadable or corrupt Parquet file ({exc})") from None
     if verify and footer != raw:
@@ -159,9 +261,14 @@ def read_metadata(path) -> dict:
         raise ResultFileError(f"{path}: no such file")
     try:
         meta = pq.read_schema(path).metadata or {}
-        return json.loads(meta[META_KEY]) if META_KEY in meta else {}
+        meta = json.loads(meta[META_KEY]) if META_KEY in meta else {}
     except Exception as exc:
         raise ResultFileError(f"{path}: unreadable Parquet metadata ({exc})") from None
+    if not isinstance(meta, dict):
+        raise ResultFileError(f"{path}: its gearwalk metadata is a JSON {type(meta).__name__}, "
+                              "not an object (the file was not written by gearwalk, or was "
+                              "edited)")
+    return meta
 
 
 JSON_KEY = "_gearwalk"  # the provenance block of a JSON result
@@ -195,7 +302,8 @@ def write_json(obj, path) -> None:
         body = json.loads(json.dumps({k: v for k, v in obj.items() if k != JSON_KEY},
                                      default=_plain_json))
         obj = {**body, JSON_KEY: {"package": "gearwalk", "version": _version(),
-                                  "digest": _json_digest(body), "file": result_name(path)}}
+                                  "digest": _json_digest(body), "file": result_name(path),
+                                  **job_provenance(path)}}
     with atomic_path(path) as tmp:
         tmp.write_text(json.dumps(obj, indent=2, sort_keys=True, default=_plain_json) + "\n")
 
@@ -224,100 +332,214 @@ def read_json(path, verify: bool = True):
     return obj
 
 
-# the JSON results the workflow writes (each with a provenance block): one of these names
-# without a valid block was truncated or edited, and is made again; other JSON files are not
-# ours and are left alone
-RESULT_JSON = frozenset({"optimum.json", "paper_optimiser.json", "result.json", "members.json",
-                         "summary.json", "criteria.json", "design.json"})
-VERIFIED = ".verified.json"  # size and modification time of the files found good
+VERIFIED = ".verified.json"  # what was found good: size, times, inode, expected settings
+FUTURE_SLACK = 60.0  # s: a result dated further ahead than this is refused (clock skew)
 
 
-def _csv_digest_path(path) -> Path:
-    """The hidden file beside a CSV result that holds the SHA-256 of its bytes."""
+def _csv_provenance_path(path) -> Path:
+    """The hidden file beside a CSV result that holds the SHA-256 of its bytes and the
+    job that wrote it."""
     path = Path(path)
-    return path.with_name(f".{path.name}.sha256")
+    return path.with_name(f".{path.name}.provenance.json")
 
 
-def verify_results(folder, delete: bool = True) -> list[str]:
-    """Check every result under ``folder`` and delete each one that fails, so that the
-    workflow makes it again (with what depends on it); returns the messages.
+@dataclass(frozen=True)
+class OutputSpec:
+    """One output of the workflow, as the start check (:func:`verify_results`) knows it.
 
-    A JSON result (:data:`RESULT_JSON`, or any JSON with a provenance block) must be valid
-    JSON whose content matches its digest (:func:`read_json`); a Parquet file must pass its
-    page checksums and digest (:func:`read_parquet`) and carry gearwalk's metadata (every
-    Parquet file of the results is the workflow's); a CSV table must match the digest
-    written beside it; each must be found under the name it was written under. Files found
-    good are recorded by size, modification and change time and inode in
-    ``folder/.verified.json`` and not read again until one of these changes (a start of the
-    workflow stays cheap; restoring a modification time after an edit changes the change
-    time). With ``delete`` False (a dry run) nothing is deleted or written: the messages say
-    what would be.
+    Attributes
+    ----------
+    rule, output : str
+        The rule and the name of its output.
+    pattern : str
+        The output's path relative to the results folder, wildcards in braces
+        (``doe/chunks/chunk_{chunk}.parquet``).
+    regex : str
+        A regular expression matching exactly the paths of this output (relative to the
+        results folder, ``/``-separated), one named group per wildcard.
+    params : callable or None
+        ``params(wildcards) -> {name: digest}`` of the rule's ``params:`` under the config
+        (:func:`params_digests`); None: not compared.
+    """
+
+    rule: str
+    output: str
+    pattern: str
+    regex: str
+    params: object = None
+
+    @classmethod
+    def from_pattern(cls, rule: str, output: str, pattern: str, params=None) -> "OutputSpec":
+        """The spec of an output given by its pattern (``doe/chunks/chunk_{chunk}.parquet``,
+        each wildcard one path part of anything but ``/``)."""
+        parts = re.split(r"\{(\w+)\}", pattern)
+        regex = "".join(re.escape(s) if i % 2 == 0 else f"(?P<{s}>[^/]+)"
+                        for i, s in enumerate(parts))
+        return cls(rule, output, pattern, regex, params)
+
+    def folders(self) -> list[str]:
+        """The literal folders of the pattern (``doe``, ``doe/chunks``), before any
+        wildcard."""
+        literal = self.pattern.split("{", 1)[0]
+        parts = literal.split("/")[:-1]
+        return ["/".join(parts[:i + 1]) for i in range(len(parts))]
+
+
+def _content_provenance(f: Path) -> dict:
+    """Verify one result's content and return what it records of the job that wrote it
+    (``rule``, ``output``, ``wildcards``, ``params``; absent keys for a file written
+    outside a job). Raises :class:`ResultFileError` naming the fault."""
+    if f.suffix == ".json":
+        text = f.read_text()
+        try:
+            obj = json.loads(text)
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            raise ResultFileError(f"{f}: not valid JSON (truncated or corrupt: {exc})") from None
+        if not isinstance(obj, dict) or JSON_KEY not in obj:
+            raise ResultFileError(f"{f}: no provenance block (truncated, edited by hand, or not "
+                                  "written by the workflow)")
+        read_json(f)
+        prov = obj[JSON_KEY]
+        return prov if isinstance(prov, dict) else {}
+    if f.suffix == ".csv":
+        side = _csv_provenance_path(f)
+        try:
+            prov = json.loads(side.read_text())
+        except FileNotFoundError:
+            raise ResultFileError(f"{f}: no provenance beside it ({side.name} is missing: the "
+                                  "table was edited, or not written by the workflow)") from None
+        except (OSError, ValueError):
+            raise ResultFileError(f"{f}: its provenance {side.name} is damaged") from None
+        if not isinstance(prov, dict) or \
+                hashlib.sha256(f.read_bytes()).hexdigest() != prov.get("sha256"):
+            raise ResultFileError(f"{f}: content does not match its digest (edited or "
+                                  "corrupted)")
+        return prov
+    attrs = read_parquet(f).attrs
+    if "digest" not in attrs:
+        raise ResultFileError(f"{f}: no gearwalk metadata (not written by the workflow, or its "
+                              "metadata was stripped)")
+    return attrs
+
+
+def _provenance_fault(prov: dict, spec: OutputSpec, wildcards: dict, expected) -> str | None:
+    """What is wrong with a verified result's provenance at ``spec``'s path, or None."""
+    what = f"rule {spec.rule}'s {spec.output!r} output"
+    rule, out = prov.get("rule"), prov.get("output")
+    if rule is None:
+        return (f"written outside the workflow (e.g. by python -m gearwalk simulate --out, or by "
+                f"a version that did not record its rule) where {what} belongs")
+    if (rule, out) != (spec.rule, spec.output):
+        return (f"holds rule {rule}'s {out!r} output where {what} belongs (a copy of another "
+                "result, or a file of another kind)")
+    have = {str(k): str(v) for k, v in (prov.get("wildcards") or {}).items()}
+    if have != wildcards:
+        show = lambda w: ", ".join(f"{k}={v}" for k, v in sorted(w.items()))  # noqa: E731
+        return (f"holds the result for {show(have) or 'no wildcards'} where the one for "
+                f"{show(wildcards)} belongs (a copy of another result)")
+    if expected is not None:
+        made = prov.get("params") or {}
+        differ = sorted(k for k in set(made) | set(expected) if made.get(k) != expected.get(k))
+        if differ:
+            return (f"was made with other settings than this config's (the config changed "
+                    f"rule {spec.rule}'s params: {', '.join(differ)})")
+    return None
+
+
+def verify_results(folder, outputs, delete: bool = True) -> list[str]:
+    """Check every result of the workflow under ``folder`` and delete each one that fails,
+    so that the workflow makes it again (with what depends on it); returns the messages.
+
+    Only files at the workflow's own output paths (``outputs``) are looked at: any other
+    file under ``folder`` is left alone, whatever its name or kind. A result must pass its
+    content checks (a JSON result's provenance block and digest, a Parquet file's page
+    checksums, digest and metadata, a CSV table's digest beside it) and record the job
+    that wrote it: the rule and output its path belongs to (not a copy of another result,
+    nor a file of another kind), the same wildcards, and the same settings (each of the
+    rule's ``params:``) as the config gives now. Files found good are recorded by size,
+    modification and change time, inode and the settings expected in
+    ``folder/.verified.json`` and not read again until one of these changes (a start of
+    the workflow stays cheap; restoring a modification time after an edit changes the
+    change time). With ``delete`` False (a dry run) nothing is deleted or written: the
+    messages say what would be.
+
+    Parameters
+    ----------
+    folder : path
+        The results folder.
+    outputs : list of OutputSpec
+        The workflow's outputs.
+    delete : bool
+        Delete what fails (else only say it).
 
     Raises
     ------
     ResultFileError
-        When a directory or pipe sits where a result file belongs (not deleted: it may hold
-        anything).
+        When a directory or pipe sits where a result file belongs, a file where one of the
+        workflow's folders belongs, or a result is dated in the future (none is deleted:
+        they may hold anything; the message says what to do).
     """
+    import re as _re
+
     folder = Path(folder)
+    specs = [(s, _re.compile(s.regex)) for s in outputs]
     try:
         seen = json.loads((folder / VERIFIED).read_text())
         seen = seen if isinstance(seen, dict) else {}
     except (OSError, ValueError):
         seen = {}
-    out, good, blocked = [], {}, []
+    out, good, blocked, future = [], {}, [], []
+    for d in sorted({d for s, _ in specs for d in s.folders()}):
+        q = folder / d
+        if q.exists() and not q.is_dir():
+            blocked.append(f"{q}: a file where the workflow's folder {d}/ belongs")
+    now = time.time()
     files = sorted([*folder.rglob("*.json"), *folder.rglob("*.parquet"), *folder.rglob("*.csv")])
     for f in files:
-        rel = f.relative_to(folder)
-        if any(part.startswith(".") for part in rel.parts) or f.name.endswith(".units.json"):
+        rel = f.relative_to(folder).as_posix()
+        if any(part.startswith(".") for part in rel.split("/")):
             continue
+        match = next(((s, m) for s, rx in specs for m in [rx.fullmatch(rel)] if m), None)
+        if match is None:
+            continue  # not at one of the workflow's output paths: never touched
+        spec, m = match
         if not f.is_file():
-            blocked.append(str(f))
+            blocked.append(f"{f}: a directory (or pipe) where a result file belongs")
             continue
+        wildcards = {k: v for k, v in m.groupdict().items() if v is not None}
         try:
+            expected = spec.params(wildcards) if spec.params is not None else None
             st = f.stat()
-            sig = [st.st_size, st.st_mtime_ns, st.st_ctime_ns, st.st_ino]
-            if seen.get(str(rel)) == sig:
-                good[str(rel)] = sig
+            if st.st_mtime > now + FUTURE_SLACK:
+                future.append(f"{f} ({time.strftime('%Y-%m-%d %H:%M', time.localtime(st.st_mtime))})")
                 continue
-            written = None
-            if f.suffix == ".json":
-                text = f.read_text()
-                if JSON_KEY not in text:
-                    if f.name not in RESULT_JSON:
-                        continue  # not one of ours (e.g. a user's file)
-                    raise ResultFileError(f"{f}: no provenance block (truncated, or edited "
-                                          "by hand)")
-                read_json(f)
-                prov = json.loads(text).get(JSON_KEY)
-                written = prov.get("file") if isinstance(prov, dict) else None
-            elif f.suffix == ".csv":
-                side = _csv_digest_path(f)
-                if not side.is_file():
-                    continue  # written before CSVs had digests, or not ours
-                if hashlib.sha256(f.read_bytes()).hexdigest() != side.read_text().strip():
-                    raise ResultFileError(f"{f}: content does not match its digest (edited "
-                                          "or corrupted)")
-            else:
-                attrs = read_parquet(f).attrs
-                if "digest" not in attrs:
-                    raise ResultFileError(f"{f}: no gearwalk metadata (not written by the "
-                                          "workflow, or its metadata was stripped)")
-                written = attrs.get("file")
-            if written is not None and written != result_name(f):
-                raise ResultFileError(f"{f}: holds the result written as {written!r} (a copy "
-                                      "of another result)")
-            good[str(rel)] = sig
+            sig = [st.st_size, st.st_mtime_ns, st.st_ctime_ns, st.st_ino,
+                   hashlib.sha1(json.dumps(expected, sort_keys=True).encode()).hexdigest()[:12]]
+            if seen.get(rel) == sig:
+                good[rel] = sig
+                continue
+            fault = _provenance_fault(_content_provenance(f), spec, wildcards, expected)
+            if fault:
+                raise ResultFileError(f"{f}: {fault}")
+            good[rel] = sig
         except (ResultFileError, OSError) as exc:
             if not delete:
                 out.append(f"{exc}: would be deleted and made again (a dry run)")
                 continue
             out.append(f"{exc}: deleted, to be made again")
             f.unlink(missing_ok=True)
+            if f.suffix == ".csv":
+                _csv_provenance_path(f).unlink(missing_ok=True)
     if blocked:
-        raise ResultFileError(f"{', '.join(blocked)}: a directory (or pipe) where a result "
-                              "file belongs; allowed: a file (remove it, the workflow makes "
-                              "the result again)")
+        raise ResultFileError("; ".join(blocked) + "; allowed: a file at each result's path "
+                              "and a folder at each of the workflow's folders (remove or "
+                              "rename what is there: the workflow makes the results again)")
+    if future:
+        raise ResultFileError(
+            f"{', '.join(future)}: modified in the future (this machine's clock says "
+            f"{time.strftime('%Y-%m-%d %H:%M')}): Snakemake cannot order such a file against "
+            "what it makes now; allowed: files dated now or earlier (`touch` them to adopt "
+            "them, or delete them to make them again)")
     if delete:
         try:
             with atomic_path(folder / VERIFIED) as tmp:
@@ -351,12 +573,14 @@ def csv_units(columns) -> dict:
 def write_csv(df: pd.DataFrame, path, **kw) -> None:
     """Write a CSV atomically, with its columns' units beside it in ``<name>.units.json``
     (``{column: unit}``; what the table's readers need and a CSV header cannot hold) and the
-    SHA-256 of its bytes in the hidden ``.<name>.csv.sha256`` (:func:`verify_results`)."""
+    SHA-256 of its bytes with the job that wrote it in the hidden
+    ``.<name>.csv.provenance.json`` (:func:`verify_results`)."""
     with atomic_path(path) as tmp:
         df.to_csv(tmp, **kw)
         digest = hashlib.sha256(tmp.read_bytes()).hexdigest()
-    with atomic_path(_csv_digest_path(path)) as tmp:  # checked at workflow start
-        tmp.write_text(digest + "\n")
+    with atomic_path(_csv_provenance_path(path)) as tmp:  # checked at workflow start
+        tmp.write_text(json.dumps({"sha256": digest, **job_provenance(path)},
+                                  sort_keys=True) + "\n")
     cols = list(df.columns) + ([df.index.name] if kw.get("index", True) and df.index.name
                                else [])
     units = csv_units(cols)
@@ -364,6 +588,42 @@ def write_csv(df: pd.DataFrame, path, **kw) -> None:
         side = Path(path).with_suffix(".units.json")
         with atomic_path(side) as tmp:
             tmp.write_text(json.dumps(units, indent=1) + "\n")
+
+
+def duplicate_keys(text: str) -> list[str]:
+    """The keys a YAML document gives twice in one mapping (``"K_p" (lines 3 and 9) in
+    model``), which a YAML reader silently resolves to the last. Empty when there are none
+    (or the text is not YAML: the reader names that)."""
+    import yaml
+
+    class Loader(yaml.SafeLoader):
+        pass
+
+    found = []
+
+    def mapping(loader, node, deep=False):
+        seen = {}
+        for k_node, _ in node.value:
+            try:
+                k = loader.construct_object(k_node, deep=True)
+            except yaml.YAMLError:
+                continue
+            try:
+                hash(k)
+            except TypeError:
+                continue
+            if k in seen:
+                found.append(f"{k!r} (lines {seen[k] + 1} and {k_node.start_mark.line + 1})")
+            else:
+                seen[k] = k_node.start_mark.line
+        return loader.construct_mapping(node, deep=deep)
+
+    Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, mapping)
+    try:
+        yaml.load(text, Loader=Loader)
+    except yaml.YAMLError:
+        return []
+    return found
 
 
 def write_text(text: str, path) -> None:
@@ -397,7 +657,14 @@ def setup_logging(logfile=None, name="gearwalk") -> logging.Logger:
     logger.propagate = False
 
     def hook(kind, value, tb):
-        logger.error("uncaught exception", exc_info=(kind, value, tb))
+        from .errors import interrupted, one_line
+
+        if interrupted(value):  # Ctrl-C: the job's own rerun recovers, nothing to debug
+            logger.error("interrupted")
+        elif isinstance(value, InputError):  # a user's input: the message says it all
+            logger.error("error: %s", one_line(value))
+        else:  # a bug in the code: its traceback
+            logger.error("uncaught exception", exc_info=(kind, value, tb))
 
     sys.excepthook = hook
     return logger

@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from .errors import InputError
 from .bounds import Bounds
 from .io import read_json, write_json
 from .sampling import latin_hypercube
@@ -78,7 +79,7 @@ def references_from(source: str, baseline: dict, reference: Reference = PAPER) -
         ``A_lambda_max0`` and ``A_Mb_max0`` the paper's for ``paper``; and ``source``.
     """
     if source not in ("self", "paper"):
-        raise ValueError(f"optimisation setting 'references': value {source!r} is not allowed; "
+        raise InputError(f"optimisation setting 'references': value {source!r} is not allowed; "
                          "allowed: 'self', 'paper'")
     ref = {f"{k}0": float(v) for k, v in baseline.items() if k in CRITERIA}
     if source == "paper":
@@ -166,7 +167,7 @@ def start_values(case: dict, model: dict) -> dict:
     for k in case["variables"]:
         v = (case.get("start") or {}).get(k, model[k])
         if v is None:
-            raise ValueError(f"start.{k}: the baseline has no value; give a start value")
+            raise InputError(f"start.{k}: the baseline has no value; give a start value")
         start[k] = float(v)
     return start
 

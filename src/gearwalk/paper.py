@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from .errors import InputError
 from .parameters import PARAMETERS
 
 # Table 2: mathematical model and virtual prototype, baseline parameters
@@ -149,100 +150,100 @@ def load_reference(path=None) -> Reference:
 
     path = Path(path)
     if not path.is_file():
-        raise ValueError(f"reference_data: {path}: no such file")
+        raise InputError(f"reference_data: {path}: no such file")
     try:
         data = yaml.safe_load(path.read_text())
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        raise ValueError(f"reference_data: {path}: not valid YAML{where} "
+        raise InputError(f"reference_data: {path}: not valid YAML{where} "
                          f"({getattr(exc, 'problem', None) or exc}); allowed: a YAML file in "
                          "the layout of config/reference_template.yaml") from None
     except UnicodeDecodeError:
-        raise ValueError(f"reference_data: {path}: not a text file; allowed: a YAML file") \
+        raise InputError(f"reference_data: {path}: not a text file; allowed: a YAML file") \
             from None
     data = {} if data is None else data
     if not isinstance(data, dict):
-        raise ValueError(f"reference_data: {path}: holds a {type(data).__name__}; allowed: a "
+        raise InputError(f"reference_data: {path}: holds a {type(data).__name__}; allowed: a "
                          "mapping of sections (name, table2, references, table3, optima, "
                          "table7)")
     known = {"name", "table2", "references", "table3", "optima", "table7"}
     unknown = sorted(set(data) - known)
     if unknown:
-        raise ValueError(f"reference_data: {path}: unknown sections {unknown}; allowed: "
+        raise InputError(f"reference_data: {path}: unknown sections {unknown}; allowed: "
                          + ", ".join(sorted(known)))
     def number(where, v, positive=True):
         if isinstance(v, bool) or not isinstance(v, (int, float)) or v != v or v in (
                 float("inf"), float("-inf")) or (positive and v <= 0):
-            raise ValueError(f"reference_data: {path}: {where}: value {v!r}; allowed: a finite "
+            raise InputError(f"reference_data: {path}: {where}: value {v!r}; allowed: a finite "
                              + ("positive " if positive else "") + "number")
 
     if "name" in data and not isinstance(data["name"], str):
-        raise ValueError(f"reference_data: {path}: name: value {data['name']!r}; allowed: a "
+        raise InputError(f"reference_data: {path}: name: value {data['name']!r}; allowed: a "
                          "text (whose numbers they are: 'drop test 2024')")
     for sec in ("table2", "references", "table3", "optima"):
         if not isinstance(data.get(sec) or {}, dict):
-            raise ValueError(f"reference_data: {path}: {sec} must be a mapping")
+            raise InputError(f"reference_data: {path}: {sec} must be a mapping")
     for q, row in (data.get("table2") or {}).items():
         if q not in TABLE2:
-            raise ValueError(f"reference_data: {path}: table2.{q}: unknown quantity; allowed: "
+            raise InputError(f"reference_data: {path}: table2.{q}: unknown quantity; allowed: "
                              + ", ".join(TABLE2))
         if not isinstance(row, dict) or "model" not in row:
-            raise ValueError(f"reference_data: {path}: table2.{q} needs a 'model' value")
+            raise InputError(f"reference_data: {path}: table2.{q} needs a 'model' value")
         for col in ("model", "prototype"):
             if col in row:
                 number(f"table2.{q}.{col}", row[col])
     for k, v in (data.get("references") or {}).items():
         if k not in REFERENCES:
-            raise ValueError(f"reference_data: {path}: references.{k}: unknown; allowed: "
+            raise InputError(f"reference_data: {path}: references.{k}: unknown; allowed: "
                              + ", ".join(REFERENCES))
         number(f"references.{k}", v)
     for case, o in (data.get("optima") or {}).items():
         if not isinstance(o, dict):
-            raise ValueError(f"reference_data: {path}: optima.{case} must be a mapping (x_f, "
+            raise InputError(f"reference_data: {path}: optima.{case} must be a mapping (x_f, "
                              "lambda_max, improvement, variables, table)")
         for q in ("x_f", "lambda_max", "improvement", "variables"):
             if q not in o:
-                raise ValueError(f"reference_data: {path}: optima.{case} needs {q}")
+                raise InputError(f"reference_data: {path}: optima.{case} needs {q}")
         for q in ("x_f", "lambda_max"):
             number(f"optima.{case}.{q}", o[q])
         number(f"optima.{case}.improvement", o["improvement"], positive=False)
         if not isinstance(o["variables"], dict) or not o["variables"]:
-            raise ValueError(f"reference_data: {path}: optima.{case}.variables: value "
+            raise InputError(f"reference_data: {path}: optima.{case}.variables: value "
                              f"{o['variables']!r}; allowed: a mapping of the optimum's "
                              "parameters to their values")
         for k, v in o["variables"].items():
             if k not in PARAMETERS:
-                raise ValueError(f"reference_data: {path}: optima.{case}.variables.{k}: "
+                raise InputError(f"reference_data: {path}: optima.{case}.variables.{k}: "
                                  "unknown parameter; allowed: " + ", ".join(PARAMETERS))
             number(f"optima.{case}.variables.{k}", v, positive=False)
         if "table" in o and (isinstance(o["table"], bool) or not isinstance(o["table"], int)):
-            raise ValueError(f"reference_data: {path}: optima.{case}.table: value "
+            raise InputError(f"reference_data: {path}: optima.{case}.table: value "
                              f"{o['table']!r}; allowed: the number of the paper's table")
         unknown = sorted(set(o) - {"x_f", "lambda_max", "improvement", "variables", "table"})
         if unknown:
-            raise ValueError(f"reference_data: {path}: optima.{case}: unknown keys {unknown}; "
+            raise InputError(f"reference_data: {path}: optima.{case}: unknown keys {unknown}; "
                              "allowed: x_f, lambda_max, improvement, variables, table")
     for k, v in (data.get("table3") or {}).items():
         if k not in PARAMETERS:
-            raise ValueError(f"reference_data: {path}: table3.{k}: unknown parameter; "
+            raise InputError(f"reference_data: {path}: table3.{k}: unknown parameter; "
                              "allowed: " + ", ".join(PARAMETERS))
         if not isinstance(v, (list, tuple)):
-            raise ValueError(f"reference_data: {path}: table3.{k}: value {v!r}; allowed: 6 "
+            raise InputError(f"reference_data: {path}: table3.{k}: value {v!r}; allowed: 6 "
                              "numbers")
         for j, x in enumerate(v):
             number(f"table3.{k}[{j}]", x, positive=False)
             if x < 0:
-                raise ValueError(f"reference_data: {path}: table3.{k}[{j}]: value {x!r}; "
+                raise InputError(f"reference_data: {path}: table3.{k}[{j}]: value {x!r}; "
                                  "allowed: a contribution >= 0 [%]")
         if len(v) != 6:
-            raise ValueError(f"reference_data: {path}: table3.{k} needs 6 values "
+            raise InputError(f"reference_data: {path}: table3.{k} needs 6 values "
                              "(x_f, lambda_max, A_lambda, A_lambda_hf, A_Mb_hf, average)")
     if not isinstance(data.get("table7") or [], list):
-        raise ValueError(f"reference_data: {path}: table7 must be a list of rows")
+        raise InputError(f"reference_data: {path}: table7 must be a list of rows")
     for i, r in enumerate(data.get("table7") or []):
         if not isinstance(r, (list, tuple)) or len(r) != 6:
-            raise ValueError(f"reference_data: {path}: table7[{i}] needs 6 values "
+            raise InputError(f"reference_data: {path}: table7[{i}] needs 6 values "
                              "(K_p, K_I, K_D, b, lambda_max, x_f)")
         for j, x in enumerate(r):
             number(f"table7[{i}][{j}]", x, positive=j >= 3)

@@ -41,6 +41,7 @@ import math
 import numpy as np
 from scipy.optimize import minimize
 
+from .errors import InputError
 from .optimisation import OptimisationResult, Problem, _best, evaluate_arrays
 
 log = logging.getLogger(__name__)
@@ -186,7 +187,7 @@ def optimise_as_paper(problem: Problem, start: dict, constraints: str = "augment
         stage results in its ``starts`` list's first entry.
     """
     if constraints not in ("augmented_lagrangian", "barrier"):
-        raise ValueError(f"paper optimiser setting 'constraints': value {constraints!r} is "
+        raise InputError(f"paper optimiser setting 'constraints': value {constraints!r} is "
                          "not allowed; allowed: 'augmented_lagrangian', 'barrier'")
     names = problem.names
     scale = mesh_scale({k: problem.variables[k] for k in names})

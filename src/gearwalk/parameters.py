@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._cache import njit
+from .errors import InputError
 
 __all__ = [
     "brake_index",
@@ -36,7 +37,7 @@ __all__ = [
 ]
 
 
-class ParameterError(ValueError):
+class ParameterError(InputError):
     """A parameter name or value that the model does not accept."""
 
 
@@ -84,6 +85,9 @@ PARAMETERS: dict[str, Spec] = {
     "l0": _pos(0.68, "m", "strut top to outer-cylinder mass centre"),
     "l1": _pos(0.33, "m", "piston-rod top to outer-cylinder mass centre (s = 0)"),
     "l2": _pos(0.67, "m", "piston-rod length"),
+    "stroke_max": Spec(None, "m", "shock-absorber travel: a stroke beyond it ends the run as "
+                       "'bottomed' (unpublished); None: the piston rod's length l2",
+                       kind="optional_real", low=0.0, low_open=True),
     # masses and inertias
     "M": _pos(7020.7, "kg", "equivalent fuselage mass"),
     "m1": _pos(118.4, "kg", "outer-cylinder mass"),
@@ -204,7 +208,7 @@ _SOURCE_GROUPS = {
     "Section 2.3 (the landing case)": ("runway", "v_0", "sink_speed", "t_brake"),
     "Eq. 20 (no feedforward filter in the baseline)": ("b",),
     "assumed (unpublished)": ("J1", "J2", "J_wl", "P_m", "M_sm", "sigma_m", "tau_valve",
-                              "N_d"),
+                              "N_d", "stroke_max"),
     "model-form option (an unpublished reading of the paper; README, Model-form options)": (
         "controller_start", "target_shape", "b_scale", "gain_scale", "derivative",
         "anti_windup", "K_aw", "I_min", "I_max", "delay", "rate_up", "rate_down", "valve",
@@ -345,6 +349,10 @@ def resolve(overrides: dict | None = None, model: str | None = None) -> dict:
         raise ParameterError(f"parameters 'v_stop', 'v_0': the run ends when the speed drops "
                              f"below v_stop={params['v_stop']}, which must be below the "
                              f"touchdown speed v_0={params['v_0']}; allowed: v_stop < v_0")
+    if not params["R_h"] < params["R_w"]:
+        raise ParameterError(f"parameters 'R_h', 'R_w': the hub radius R_h={params['R_h']} m "
+                             f"must be below the unloaded tyre radius R_w={params['R_w']} m "
+                             "(the tyre sits on the hub); allowed: R_h < R_w")
     lo, hi = params["I_min"], params["I_max"]
     if lo is not None and hi is not None and not lo < hi:
         raise ParameterError(f"parameters 'I_min', 'I_max': need I_min < I_max; got "

@@ -42,6 +42,7 @@ from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.core.problem import Problem as PymooProblem
 from pymoo.indicators.hv import HV
 
+from .errors import InputError
 from .io import ResultFileError, read_parquet, write_parquet
 from .optimisation import FAILED, PAPER_CONSTRAINTS, Problem
 from .progress import Progress
@@ -155,7 +156,7 @@ def check_x_f_limit(key: str, factor: float | None, x_f0: float, params: dict,
         return
     bound = stopping_bound(params)
     if factor * x_f0 < margin * bound:
-        raise ValueError(
+        raise InputError(
             f"{key}: value {factor:g}: x_f <= {factor:g} x_f0 = {factor * x_f0:.1f} m, but no "
             f"braking stops within {bound:.1f} m on a {params['runway']} runway (the roll at "
             f"v_0 = {params['v_0']:g} m/s until t_brake, then the runway's peak friction); "
@@ -178,7 +179,7 @@ def require_front(res: ParetoResult, key: str) -> None:
              if c.startswith("g_")]
     if "status" in ev.columns:
         parts.append(f"stopped ('ok') in {int((ev['status'] == 'ok').sum())}")
-    raise ValueError(f"{key}: none of {len(ev)} evaluated designs meets every constraint "
+    raise InputError(f"{key}: none of {len(ev)} evaluated designs meets every constraint "
                      f"({'; '.join(parts)}), so the front is empty; allowed: constraints that "
                      "some design meets")
 

@@ -36,6 +36,7 @@ import math
 
 import numpy as np
 
+from .errors import InputError
 from ._cache import njit
 
 __all__ = ["CRITERIA", "CRITERIA_UNITS", "criteria", "criteria_from_series", "stft_amplitude",
@@ -59,15 +60,15 @@ def settings_vector(settings: dict | None = None) -> np.ndarray:
     s = dict(DEFAULT_SETTINGS)
     for k, v in (settings or {}).items():
         if k not in s:
-            raise ValueError(f"unknown criteria setting {k!r}; allowed: {', '.join(s)}")
+            raise InputError(f"unknown criteria setting {k!r}; allowed: {', '.join(s)}")
         s[k] = v
     w = int(s["window"])
     if w < 8 or w & (w - 1):
-        raise ValueError(f"criteria setting 'window': value {w} must be a power of two >= 8")
+        raise InputError(f"criteria setting 'window': value {w} must be a power of two >= 8")
     if not 0 <= int(s["overlap"]) < w:
-        raise ValueError(f"criteria setting 'overlap': value {s['overlap']} must be in [0, window)")
+        raise InputError(f"criteria setting 'overlap': value {s['overlap']} must be in [0, window)")
     if not 0 <= float(s["f_low"]) < float(s["f_high"]):
-        raise ValueError(f"criteria settings 'f_low', 'f_high': values {s['f_low']}, "
+        raise InputError(f"criteria settings 'f_low', 'f_high': values {s['f_low']}, "
                          f"{s['f_high']}; allowed: 0 <= f_low < f_high")
     return np.array([w, int(s["overlap"]), float(s["f_low"]), float(s["f_high"]),
                      float(s["sigma_window"])])

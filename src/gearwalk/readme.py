@@ -116,9 +116,29 @@ RENDERERS = {"verdicts": _verdict_table, "ranking": _ranking_table, "baseline": 
              "uncertain": _uncertain}
 
 
+# what a study summary (the report stage's summary.json) holds at least
+SUMMARY_KEYS = ("reference", "verdicts", "counts", "ranking", "baseline", "best_form")
+
+
 def render(summary: dict) -> dict:
-    """``{block name: text}`` for every block the README can hold."""
-    return {k: f(summary) + "\n" for k, f in RENDERERS.items()}
+    """``{block name: text}`` for every block the README can hold.
+
+    Raises
+    ------
+    InputError
+        When ``summary`` is not a study summary (it lacks :data:`SUMMARY_KEYS`).
+    """
+    from .errors import InputError
+
+    missing = [k for k in SUMMARY_KEYS if not isinstance(summary, dict) or k not in summary]
+    if missing:
+        raise InputError(f"not a study summary (the report stage's summary.json): it has no "
+                         f"{', '.join(missing)}")
+    try:
+        return {k: f(summary) + "\n" for k, f in RENDERERS.items()}
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputError(f"not a study summary of this version: {type(exc).__name__} "
+                         f"{exc}") from None
 
 
 def blocks(text: str) -> dict:

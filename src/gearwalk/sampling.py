@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from .errors import InputError
 from ._cache import njit
 from .bounds import Bounds
 
@@ -252,7 +253,7 @@ def optimal_lhs(ranges: dict, n: int, seed: int, iterations: int = 1000000, p: i
     if cooling is None:
         cooling = (1.0e-4) ** (1.0 / max(iterations, 1))
     if p < 2 or p % 2:
-        raise ValueError(f"doe setting 'p': value {p} must be an even integer >= 2")
+        raise InputError(f"doe setting 'p': value {p} must be an even integer >= 2")
     anneal(X, int(p) // 2, int(iterations), t0, cooling, int(seed) % (2**31))
     metrics = design_metrics(X)
     metrics["iterations"] = int(iterations)

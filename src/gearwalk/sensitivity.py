@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from .errors import InputError
 from .bounds import Bounds
 from .paper import PAPER, TABLE3_RESPONSES, Reference
 
@@ -135,7 +136,7 @@ def _fit_response(designs: dict, y: np.ndarray, model: str, out: str):
     else:
         c_q, r2_q, adj_q = None, np.nan, np.nan
     if model == "quadratic" and not can_quad:
-        raise ValueError(f"quadratic model for {out!r} needs more than "
+        raise InputError(f"quadratic model for {out!r} needs more than "
                          f"{A_quad.shape[1] + 5} samples with status ok; have {len(y)}")
     use_quad = model == "quadratic" or (model == "auto" and can_quad and adj_q > adj_lin + 0.01)
     fit = {"response": out, "model": "quadratic" if use_quad else "linear",
@@ -199,7 +200,7 @@ def contributions(responses: pd.DataFrame, bounds: Bounds | dict | None = None,
     SensitivityResult
     """
     if model not in ("auto", "linear", "quadratic"):
-        raise ValueError(f"sensitivity setting 'model': value {model!r} is not allowed; "
+        raise InputError(f"sensitivity setting 'model': value {model!r} is not allowed; "
                          "allowed: 'auto', 'linear', 'quadratic'")
     if bounds is None:
         bounds = responses.attrs["ranges"]

@@ -68,9 +68,17 @@ def read(path) -> ParameterSet:
     """A parameter set from a YAML file (checked: known parameters, allowed values)."""
     path = Path(path)
     try:
-        data = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as exc:
+        text = path.read_text()
+        data = yaml.safe_load(text)
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
         raise ParameterError(f"parameter set {str(path)!r}: cannot be read: {exc}") from None
+    from .io import duplicate_keys
+
+    dups = duplicate_keys(text)
+    if dups:
+        raise ParameterError(f"parameter set {str(path)!r}: gives {', '.join(dups)} twice in "
+                             "one mapping (YAML keeps only the last, silently); allowed: each "
+                             "key once")
     if not isinstance(data, dict) or not isinstance(data.get("values"), dict):
         raise ParameterError(f"parameter set {str(path)!r}: needs a mapping with 'values'")
     own, sources = {}, {}

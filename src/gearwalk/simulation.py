@@ -11,8 +11,11 @@ The PID runs from ``t_brake`` or, with ``controller_start: touchdown``, from ``t
 its output gated off until ``t_brake``. A row of the record is written per period.
 
 Stop: ``x_f' < v_stop`` (status ``ok``), ``t >= t_max`` (``t_max``), or a non-finite state,
-``|lambda| > 1 rad`` or a tyre deflection beyond ``R_w`` (``diverged``); a run that stops
-before ``t_brake`` is ``no_braking``.
+``|lambda| > 1 rad`` or a tyre deflection beyond ``R_w`` (``diverged``); a stroke beyond the
+shock absorber's travel ``stroke_max`` (``bottomed``) or more than 1 mm beyond full extension,
+``s < 0`` (``overextended``): states a real strut cannot reach, which the equations of
+motion, with no end stops, would run through; a run that stops before ``t_brake`` is
+``no_braking``.
 
 Every compiled function of the package is ``njit(cache=True, error_model="numpy")``
 (:func:`gearwalk._cache.njit`): a float division by zero gives ``inf`` or ``nan`` as in NumPy
@@ -51,8 +54,10 @@ from .performance import CRITERIA, N_CRIT, criteria_from_series, criteria_kernel
 __all__ = ["SimulationResult", "simulate", "simulate_batch", "STATUS", "COLUMNS",
            "COLUMN_UNITS"]
 
-STATUS = ("ok", "t_max", "diverged", "no_braking")
-ST_OK, ST_TMAX, ST_DIV, ST_NOBRAKE = 0, 1, 2, 3
+STATUS = ("ok", "t_max", "diverged", "no_braking", "bottomed", "overextended")
+ST_OK, ST_TMAX, ST_DIV, ST_NOBRAKE, ST_BOTTOM, ST_OVEREXT = 0, 1, 2, 3, 4, 5
+# a stroke this far below 0 (full extension) is beyond the strut's top-out stop [m]
+OVEREXTENSION = 1.0e-3
 ST_FULL = -1  # internal: the record filled up before the run ended (it is run again, larger)
 # criteria of the parameter sets simulated in this process, by a digest of the packed
 # parameters and the criteria settings (simulate_batch); cleared when it holds MEMO_SIZE
@@ -81,6 +86,7 @@ L_T, L_XF, L_LAM, L_SIG, L_MB = range(N_LEAN)
 I_V0, I_SINK, I_TB, I_VSTOP, I_TMAX, I_DTC = (INDEX[k] for k in (
     "v_0", "sink_speed", "t_brake", "v_stop", "t_max", "dt_ctrl"))
 I_CSTART, I_SENSOR = INDEX["controller_start"], INDEX["slip_sensor"]
+I_SMAX, I_L2 = INDEX["stroke_max"], INDEX["l2"]
 
 
 @intrinsic
@@ -187,6 +193,7 @@ def run_packed(p, rec):
     hub = p[I_SENSOR] > 0.5
     k_brake = int(c_target[5])
     k_start = 0 if p[I_CSTART] > 0.5 else k_brake
+    s_max = p[I_SMAX] if p[I_SMAX] > 0.0 else p[I_L2]  # the travel (None: the rod's length)
     n_max = rec.shape[0]
     n_total = int(math.ceil(p[I_TMAX] / dtc)) + 1  # rows up to t_max (as n_rows())
     P_cmd = 0.0
@@ -230,8 +237,13 @@ def run_packed(p, rec):
             status = ST_DIV
             break
         delta, F_z, R_g, v_w, sigma, f, T_o = evaluate_unbraked(y, p, k1, tab, ab, etd)
-        if abs(y[2]) > 1.0 or delta > p[I_RW]:
-            status = ST_DIV
+        if abs(y[2]) > 1.0 or delta > p[I_RW] or y[4] > s_max or y[4] < -OVEREXTENSION:
+            if abs(y[2]) > 1.0 or delta > p[I_RW]:
+                status = ST_DIV
+            elif y[4] > s_max:
+                status = ST_BOTTOM
+            else:
+                status = ST_OVEREXT
             _record(rec, k + 1, t + dtc, y, (delta, F_z, R_g, v_w, sigma, f), sig_ref, P_cmd,
                     P_b, M_b)
             rows = k + 2
@@ -278,7 +290,8 @@ class SimulationResult:
     series : ndarray, shape (rows, len(COLUMNS))
         One row per controller period; columns :data:`COLUMNS`.
     status : str
-        ``ok`` (stopped below ``v_stop``), ``t_max`` or ``diverged``.
+        ``ok`` (stopped below ``v_stop``), ``t_max``, ``diverged``, ``no_braking``, ``bottomed``
+        or ``overextended`` (:data:`STATUS`).
     params : dict
         The resolved parameter set.
     steps : int

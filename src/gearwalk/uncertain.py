@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from .errors import InputError
 from .optimisation import (PAPER_CONSTRAINTS, Variables, constraint_limit, pattern_searches,
                            record)
 from .robust import condition_name
@@ -121,7 +122,7 @@ class UncertainProblem(Variables):
 
     def __post_init__(self):
         if self.aggregate not in ("worst", "mean_std"):
-            raise ValueError(f"uncertain setting 'aggregate': value {self.aggregate!r} is not "
+            raise InputError(f"uncertain setting 'aggregate': value {self.aggregate!r} is not "
                              "allowed; allowed: 'worst', 'mean_std'")
         nom = self.baselines[self.baselines["condition"] == condition_name(*self.nominal)]
         self.member_refs = {r["member"]: {f"{c}0": float(r[c]) for c in CRIT}

@@ -13,13 +13,14 @@ from dataclasses import dataclass
 
 import pandas as pd
 
+from .errors import InputError
 from .io import read_json, write_json
 from .paper import PAPER, Reference
 from .parameters import RUNWAYS
 from .performance import settings_vector
 from .simulation import SimulationResult, simulate
 
-__all__ = ["Baseline", "run_baseline", "read_baseline", "table2"]
+__all__ = ["Baseline", "baseline_fault", "run_baseline", "read_baseline", "table2"]
 
 
 @dataclass
@@ -71,16 +72,42 @@ def run_baseline(model: dict, settings: dict | None = None) -> tuple[SimulationR
 
     Raises
     ------
-    ValueError
+    InputError
         When the baseline does not stop normally: its x_f would become the study's x_f0 (the
-        constraint reference of every stage) while it is not a stopping distance.
+        constraint reference of every stage) while it is not a stopping distance (the
+        workflow's config check refuses such a model before any job runs:
+        :func:`gearwalk.config.check_baselines`).
     """
     result = simulate(model, model=None)
+    fault, crit = baseline_fault(result, settings)
+    if fault:
+        raise InputError(fault)
+    return result, Baseline(result.params, crit)
+
+
+def baseline_fault(result: SimulationResult, settings: dict | None = None,
+                   key: str = "model", where: str = "") -> tuple[str | None, dict | None]:
+    """What makes a run unfit to be a study's baseline (its x_f the constraint reference
+    x_f0, its amplitudes those of Eqs. 16-18), in words, or None; and its criteria (None
+    when it did not stop).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The baseline's run.
+    settings : dict, optional
+        Criteria settings.
+    key : str
+        The config key the run's ``t_max`` comes from, for the message (``model``,
+        ``robust``, ...).
+    where : str
+        The run's condition, for the message (`` on wet at 2 m/s``; empty: the nominal).
+    """
     if result.status != "ok":
         frame = result.to_frame()
         t_end = float(frame["t"].iloc[-1])
         v_end = float(frame["v_f"].iloc[-1])
-        rolling = (f"it is still rolling at {v_end:.1f} m/s at model.t_max = "
+        rolling = (f"it is still rolling at {v_end:.1f} m/s at {key}.t_max = "
                    f"{result.params['t_max']:g} s")
         D = RUNWAYS[result.params["runway"]][0]  # Eq. 11's peak friction
         braked = max(t_end - result.params["t_brake"], 1.0e-9)
@@ -98,10 +125,18 @@ def run_baseline(model: dict, settings: dict | None = None) -> tuple[SimulationR
         hint = {"t_max": rolling,
                 "diverged": "the gear diverged (lambda > 1 rad); allowed: a model whose "
                             "baseline stops",
-                "no_braking": "it stopped before brake onset (model.t_brake, v_stop)"}
-        raise ValueError(f"model: the baseline ends with status {result.status!r} at t = "
-                         f"{t_end:.2f} s, so its x_f is no stopping distance: "
-                         + hint.get(result.status, "allowed: a model whose baseline stops"))
+                "no_braking": "it stopped before brake onset (model.t_brake, v_stop)",
+                "bottomed": "the shock absorber's stroke went beyond its travel (stroke_max, "
+                            "by default the piston rod's length l2): the strut bottomed; "
+                            "allowed: a model whose stroke stays within its travel (k_s, c_s, "
+                            "the masses, sink_speed)",
+                "overextended": "the shock absorber extended beyond full extension (a stroke "
+                                "below 0): allowed: a model whose stroke stays within its "
+                                "travel (k_s, c_s, the masses, sink_speed)"}
+        return (f"{key}: the baseline{where} ends with status {result.status!r} at t = "
+                f"{t_end:.2f} s, "
+                "so its x_f is no stopping distance: "
+                + hint.get(result.status, "allowed: a model whose baseline stops")), None
     crit = result.criteria(settings)
     if crit["A_lambda_max"] <= 0.0 or crit["A_Mb_max"] <= 0.0:
         # Eqs. 16-18 are relative to these amplitudes: a limit of 0 that no design meets
@@ -110,13 +145,13 @@ def run_baseline(model: dict, settings: dict | None = None) -> tuple[SimulationR
         span = window * result.params["dt_ctrl"]
         why = (f"shorter than one STFT window of {window} samples ({span:.3f} s)"
                if braked < span else "without any oscillation")
-        raise ValueError(
-            f"model: the baseline's braked run lasts {braked:.2f} s, {why}, so its reference "
+        return (
+            f"{key}: the baseline's braked run lasts {braked:.2f} s, {why}, so its reference "
             "amplitudes A_lambda_max0 and A_Mb_max0 (the limits of Eqs. 16-18) are 0; "
             "allowed: a model whose braked run spans at least one window (model.v_stop = "
             f"{result.params['v_stop']:g} m/s against v_0 = {result.params['v_0']:g} m/s, "
-            "criteria.window)")
-    return result, Baseline(result.params, crit)
+            "criteria.window)"), crit
+    return None, crit
 
 
 def table2(ours: dict, reference: Reference = PAPER) -> pd.DataFrame:

@@ -8,8 +8,12 @@ from snakemake.utils import min_version, validate
 
 from gearwalk.config import (
     ConfigError,
+    check_baselines,
     check_config,
+    check_yaml_file,
+    output_specs,
     plausibility_warnings,
+    runs_jobs,
     schema_errors,
     study_model,
     without_removed,
@@ -17,6 +21,34 @@ from gearwalk.config import (
 from gearwalk.io import ResultFileError, verify_results
 
 min_version("9.0")
+
+# a job's own Snakemake process on a cluster node (or a run: job) reads this file again:
+# the checks below are the submitting process's, once
+_CHECKS_RUN = str(workflow.exec_mode) == "default" and not workflow.remote_exec
+# whether this call runs jobs (not -n, --list-rules, --lint, --summary, ...): only then
+# does the start check delete what it finds damaged (workflow.dryrun is not set yet while
+# the Snakefile is read; the output settings are)
+_EXECUTES = runs_jobs(sys.argv) and not bool(
+    getattr(workflow.output_settings, "dryrun", False) or workflow.dryrun
+)
+
+# a key given twice in one mapping of a config file: YAML keeps the last, silently
+for _f in dict.fromkeys(
+    [Path(workflow.basedir) / "config" / "config.yaml", *workflow.configfiles]
+):
+    try:
+        check_yaml_file(_f, "config file")
+    except ConfigError as exc:
+        raise WorkflowError(f"config error: {exc}")
+if (
+    workflow.cores is not None
+    and isinstance(workflow.cores, int)
+    and workflow.cores < 1
+):
+    raise WorkflowError(
+        f"--cores: value {workflow.cores} gives the jobs no core (the run would wait for "
+        "ever); allowed: 1 or more, or all"
+    )
 
 # the schema's faults first, each naming its key (validate() alone names only the value)
 _schema_faults = schema_errors(
@@ -29,25 +61,17 @@ validate(config, "../schemas/config.schema.yaml")
 config.update(without_removed(config))
 
 try:
-    check_config(config)
+    check_config(config, project=workflow.basedir)
+    # the baseline on every condition a stage simulates it on: a model that diverges,
+    # bottoms, does not stop or cannot brake is refused here, not by a job later
+    _baseline_warnings = check_baselines(config) if _CHECKS_RUN else []
 except ConfigError as exc:
     raise WorkflowError(f"config error: {exc}")
 # legitimate but suspicious values: said here and in the report's banner, not refused
-for _msg in plausibility_warnings(config):
+for _msg in plausibility_warnings(config) + _baseline_warnings:
     print(f"gearwalk: warning: {_msg}", file=sys.stderr)
 
 RESULTS = config.get("results_dir", "results").rstrip("/")
-# a JSON result that was edited, truncated or corrupted is named and deleted here, so that
-# the run makes it again (as a DOE chunk that fails its checks)
-# a dry run says what it would delete, and deletes nothing (workflow.dryrun is not set yet
-# while the Snakefile is read; the output settings are)
-_DRYRUN = bool(getattr(workflow.output_settings, "dryrun", False) or workflow.dryrun)
-if Path(RESULTS).is_dir():
-    try:
-        for _msg in verify_results(RESULTS, delete=not _DRYRUN):
-            print(f"gearwalk: {_msg}", file=sys.stderr)
-    except ResultFileError as exc:
-        raise WorkflowError(f"results error: {exc}")
 # the numbers compared with: the paper's (built in) or a file of the user's own
 REFERENCE = [config["reference_data"]] if config.get("reference_data") else []
 ENV = "../envs/gearwalk.yaml"

@@ -34,7 +34,6 @@ rule nsga2:
         penalty=OPT["penalty"],
         model=MODEL,
         criteria=CRITERIA,
-        checkpoint=f"{RESULTS}/pareto/checkpoint.parquet",
     script:
         "../scripts/nsga2.py"
 

@@ -39,6 +39,5 @@ rule robust:
         penalty=OPT["penalty"],
         model=MODEL,
         criteria=CRITERIA,
-        checkpoint=f"{RESULTS}/robust/checkpoint.parquet",
     script:
         "../scripts/robust.py"

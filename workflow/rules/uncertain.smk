@@ -34,6 +34,5 @@ rule uncertain:
         variables=plain(config["optimisation"]["cases"][UNCERTAIN["case"]]["variables"]),
         model=MODEL,
         criteria=CRITERIA,
-        checkpoint=f"{RESULTS}/uncertain/checkpoint.parquet",
     script:
         "../scripts/uncertain.py"

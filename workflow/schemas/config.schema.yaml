@@ -110,13 +110,14 @@ properties:
         properties:
           form: {type: string}
           parameter: {type: string}
-          values: {type: array, minItems: 1, items: {type: number}}
+          values: {type: array, minItems: 1, uniqueItems: true, items: {type: number}}
           max_iterations: {type: integer, minimum: 1}
         required: [form, parameter, values, max_iterations]
         additionalProperties: false
       forms:
         type: object
         minProperties: 1
+        propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
         additionalProperties:
           type: [object, "null"]
           properties:

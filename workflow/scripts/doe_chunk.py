@@ -4,13 +4,13 @@ import time
 
 import pandas as pd
 
-from gearwalk.io import read_parquet, setup_logging, write_parquet
+from gearwalk.io import read_parquet, start_job, write_parquet
 from gearwalk.parameters import resolve
 from gearwalk.sampling import chunk_rows
 from gearwalk.simulation import simulate_batch
 
 sm = snakemake  # noqa: F821
-log = setup_logging(sm.log[0])
+log = start_job(sm)
 chunk = int(sm.wildcards.chunk)
 samples = read_parquet(sm.input.samples)
 rows = samples.iloc[chunk_rows(len(samples), sm.params.chunks, chunk)].reset_index(drop=True)

@@ -1,10 +1,10 @@
 """Gather the DOE chunks into one responses table, checked against the samples."""
 
-from gearwalk.io import read_parquet, setup_logging, write_parquet
+from gearwalk.io import read_parquet, start_job, write_parquet
 from gearwalk.sampling import gather_chunks
 
 sm = snakemake  # noqa: F821
-log = setup_logging(sm.log[0])
+log = start_job(sm)
 samples = read_parquet(sm.input.samples)
 df, metas = gather_chunks(samples, sm.input.chunks)
 meta = metas[0]

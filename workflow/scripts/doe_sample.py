@@ -1,10 +1,10 @@
 """DOE sampling: an optimal Latin hypercube over the configured ranges."""
 
-from gearwalk.io import setup_logging, write_json, write_parquet
+from gearwalk.io import start_job, write_json, write_parquet
 from gearwalk.sampling import optimal_lhs
 
 sm = snakemake  # noqa: F821
-log = setup_logging(sm.log[0])
+log = start_job(sm)
 p = sm.params
 design = optimal_lhs(p.ranges, p.n_samples, p.seed, iterations=p.iterations)
 log.info("design %s; plain random LHS %s", design.metrics, design.reference)

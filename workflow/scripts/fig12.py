@@ -2,14 +2,14 @@
 
 import pandas as pd
 
-from gearwalk.io import read_parquet, setup_logging
+from gearwalk.io import read_parquet, start_job
 from gearwalk.optimisation import read_optimum
 from gearwalk.paper import reference_from_input
 from gearwalk.plotting import fig12, hypervolume_plot
 from gearwalk.validation import read_baseline
 
 sm = snakemake  # noqa: F821
-log = setup_logging(sm.log[0])
+log = start_job(sm)
 front = read_parquet(sm.input.front)
 optima = {c: read_optimum(p) for c, p in zip(sm.params.cases, sm.input.optima)}
 fig12(front, optima, read_baseline(sm.input.baseline).criteria, sm.output.figure,

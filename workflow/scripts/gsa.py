@@ -4,11 +4,11 @@ import pandas as pd
 
 from gearwalk.bounds import Bounds
 from gearwalk.gsa import agreement, sample_indices, sobol_indices
-from gearwalk.io import read_parquet, setup_logging, write_csv, write_json
+from gearwalk.io import read_parquet, start_job, write_csv, write_json
 from gearwalk.plotting import gsa_figure
 
 sm = snakemake  # noqa: F821
-log = setup_logging(sm.log[0])
+log = start_job(sm)
 doe = read_parquet(sm.input.doe)
 bounds = Bounds.from_dict(doe.attrs["ranges"])
 sob = read_parquet(sm.input.sobol)

@@ -2,10 +2,10 @@
 
 from gearwalk.bounds import Bounds
 from gearwalk.gsa import saltelli_design
-from gearwalk.io import setup_logging, write_parquet
+from gearwalk.io import start_job, write_parquet
 
 sm = snakemake  # noqa: F821
-log = setup_logging(sm.log[0])
+log = start_job(sm)
 bounds = Bounds.from_dict(sm.params.ranges, sort=True)
 samples = saltelli_design(bounds, sm.params.n_base, sm.params.seed)
 log.info("Saltelli design: %d base samples x %d = %d runs", sm.params.n_base, len(bounds) + 2,

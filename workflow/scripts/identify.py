@@ -4,12 +4,12 @@ model's own score, the chosen form as a parameter set file, Fig. "Table 7 trend"
 import pandas as pd
 
 from gearwalk.identification import evaluate_groups, gather, group_rows, parameter_set_of
-from gearwalk.io import read_json, setup_logging, write_csv, write_json
+from gearwalk.io import read_json, start_job, write_csv, write_json
 from gearwalk.paper import reference_from_input
 from gearwalk.plotting import table7_trend
 
 sm = snakemake  # noqa: F821
-log = setup_logging(sm.log[0])
+log = start_job(sm)
 results = [read_json(p) for p in sm.input.results]
 residuals = {r["form"]: pd.read_csv(p) for r, p in zip(results, sm.input.residuals)}
 secondary = {r["form"]: pd.read_csv(p) for r, p in zip(results, sm.input.secondary)}

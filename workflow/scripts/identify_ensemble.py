@@ -1,11 +1,11 @@
 """The paper's conclusions on each admissible calibration of the ensemble."""
 
 from gearwalk.identification import ensemble_study
-from gearwalk.io import read_json, setup_logging, write_csv
+from gearwalk.io import read_json, start_job, write_csv
 from gearwalk.paper import reference_from_input
 
 sm = snakemake  # noqa: F821
-log = setup_logging(sm.log[0])
+log = start_job(sm)
 reference = reference_from_input(sm.input.reference)
 members = [{k: m[k] for k in ("form", "values", "model", "J_all")}
            for m in read_json(sm.input.models)["members"]]

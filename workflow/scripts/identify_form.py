@@ -3,11 +3,11 @@
 import time
 
 from gearwalk.identification import Form, evaluate_groups, identify
-from gearwalk.io import setup_logging, write_csv, write_json, write_parquet
+from gearwalk.io import start_job, write_csv, write_json, write_parquet
 from gearwalk.paper import reference_from_input
 
 sm = snakemake  # noqa: F821
-log = setup_logging(sm.log[0])
+log = start_job(sm)
 spec = sm.params.form
 search = {**sm.params.search, **(spec.get("search") or {})}
 evidence = sm.params.evidence

@@ -3,11 +3,11 @@
 import pandas as pd
 
 from gearwalk.identification import Form, refine_more, select_ensemble
-from gearwalk.io import read_json, read_parquet, setup_logging, write_json
+from gearwalk.io import read_json, read_parquet, start_job, write_json
 from gearwalk.paper import reference_from_input
 
 sm = snakemake  # noqa: F821
-log = setup_logging(sm.log[0])
+log = start_job(sm)
 e = sm.params.selection
 reference = reference_from_input(sm.input.reference)
 candidates = []

@@ -1,12 +1,12 @@
 """Group A against group C: the trade-off form refitted with Table 3 in the objective."""
 
 from gearwalk.identification import Form, tradeoff
-from gearwalk.io import read_json, setup_logging, write_csv
+from gearwalk.io import read_json, start_job, write_csv
 from gearwalk.paper import reference_from_input
 from gearwalk.plotting import tradeoff_figure
 
 sm = snakemake  # noqa: F821
-log = setup_logging(sm.log[0])
+log = start_job(sm)
 t = sm.params.tradeoff
 r = read_json(sm.input.result)
 form = Form.from_config(r["form"], r)

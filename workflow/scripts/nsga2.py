@@ -1,6 +1,9 @@
 """NSGA-II on [x_f, lambda_max] (Section 5.2), checkpointed every few seconds (resumable)."""
 
-from gearwalk.io import setup_logging, write_csv, write_parquet
+from pathlib import Path
+
+from gearwalk.errors import InputError
+from gearwalk.io import start_job, write_csv, write_parquet
 from gearwalk.optimisation import Problem, read_optimum, references_from
 from gearwalk.paper import reference_from_input, table7
 from gearwalk.parameters import resolve
@@ -14,11 +17,13 @@ from gearwalk.pareto import (
 from gearwalk.validation import read_baseline
 
 sm = snakemake  # noqa: F821
-log = setup_logging(sm.log[0])
+log = start_job(sm)
+# resumable: a killed run goes on from here (removed when the run ends)
+checkpoint = Path(sm.output.front).with_name("checkpoint.parquet")
 s = sm.params.nsga2
 baseline = read_baseline(sm.input.baseline).criteria
 if baseline["t_stop"] >= s["t_max"]:  # every run would end unfinished: an empty front
-    raise ValueError(f"nsga2.t_max: value {s['t_max']:g} s; the baseline stops only at t = "
+    raise InputError(f"nsga2.t_max: value {s['t_max']:g} s; the baseline stops only at t = "
                      f"{baseline['t_stop']:.1f} s, so every design would be infeasible; "
                      "allowed: a t_max beyond the baseline's stop (the paper study: 30 s)")
 reference = reference_from_input(sm.input.reference)
@@ -33,7 +38,7 @@ problem = Problem(s["variables"], {**sm.params.model, "t_max": s["t_max"]}, refs
 log.info("NSGA-II: pop %d, %d generations, seed %d, around %s", s["pop_size"], s["generations"],
          s["seed"], center)
 res = run_nsga2(problem, center, pop_size=s["pop_size"], generations=s["generations"],
-                seed=s["seed"], init_spread=s["init_spread"], checkpoint=sm.params.checkpoint)
+                seed=s["seed"], init_spread=s["init_spread"], checkpoint=checkpoint)
 require_front(res, "nsga2")
 log.info("front: %d solutions, x_f %.1f-%.1f m, lambda_max %.4f-%.4f rad; resumed from %d",
          len(res.front), res.front["x_f"].min(), res.front["x_f"].max(),

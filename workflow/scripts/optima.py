@@ -5,14 +5,14 @@ paper's published designs run on this model, each also on the wet and icy runway
 import pandas as pd
 
 from gearwalk import simulate, simulate_batch
-from gearwalk.io import read_json, setup_logging, write_csv, write_parquet
+from gearwalk.io import read_json, start_job, write_csv, write_parquet
 from gearwalk.optimisation import optimum_flags, read_optimum
 from gearwalk.paper import optimum_table, reference_from_input
 from gearwalk.plotting import fig8
 from gearwalk.validation import read_baseline
 
 sm = snakemake  # noqa: F821
-log = setup_logging(sm.log[0])
+log = start_job(sm)
 model = sm.params.model
 baseline = read_baseline(sm.input.baseline).criteria
 frames = {"baseline": simulate(model, model=None).to_frame()}

@@ -2,14 +2,14 @@
 
 from dataclasses import replace
 
-from gearwalk.io import setup_logging, write_csv, write_parquet
+from gearwalk.io import start_job, write_csv, write_parquet
 from gearwalk.optimisation import optimise, problem_from_case, references_from, start_values
 from gearwalk.paper import optimum_table, reference_from_input
 from gearwalk.parameters import resolve
 from gearwalk.validation import read_baseline
 
 sm = snakemake  # noqa: F821
-log = setup_logging(sm.log[0])
+log = start_job(sm)
 name = sm.wildcards.case
 case, s = sm.params.case, sm.params.settings
 baseline = read_baseline(sm.input.baseline).criteria

@@ -1,7 +1,7 @@
 """One single-objective case with the paper's optimiser (MATLAB's patternsearch, then
 fminsearch, emulated): each constraint handling of the config, from the one start."""
 
-from gearwalk.io import setup_logging, write_json, write_parquet
+from gearwalk.io import start_job, write_json, write_parquet
 from gearwalk.optimisation import problem_from_case, references_from, start_values
 from gearwalk.paper import reference_from_input
 from gearwalk.paper_search import optimise_as_paper
@@ -11,7 +11,7 @@ from gearwalk.validation import read_baseline
 import pandas as pd
 
 sm = snakemake  # noqa: F821
-log = setup_logging(sm.log[0])
+log = start_job(sm)
 name = sm.wildcards.case
 case, s = sm.params.case, sm.params.paper
 baseline = read_baseline(sm.input.baseline).criteria

@@ -2,12 +2,12 @@
 
 from pathlib import Path
 
-from gearwalk.io import setup_logging
+from gearwalk.io import start_job
 from gearwalk.paper import reference_from_input
 from gearwalk.report import build_report
 
 sm = snakemake  # noqa: F821
-log = setup_logging(sm.log[0])
+log = start_job(sm)
 inp = {k: v for k, v in sm.input.items()
        if k not in ("optima", "paper_optima", "benchmarks", "reference")}
 inp["optima"] = dict(zip(sm.params.cases, sm.input.optima))

@@ -1,6 +1,9 @@
 """Robust design: NSGA-II across every runway and sink speed, against the nominal front."""
 
-from gearwalk.io import read_parquet, setup_logging, write_csv, write_parquet
+from pathlib import Path
+
+from gearwalk.errors import InputError
+from gearwalk.io import read_parquet, start_job, write_csv, write_parquet
 from gearwalk.optimisation import references_from
 from gearwalk.paper import reference_from_input
 from gearwalk.pareto import check_x_f_limit, require_front, run_nsga2
@@ -11,7 +14,9 @@ from gearwalk.robustness import pareto_pick
 from gearwalk.validation import read_baseline
 
 sm = snakemake  # noqa: F821
-log = setup_logging(sm.log[0])
+log = start_job(sm)
+# resumable: a killed run goes on from here (removed when the run ends)
+checkpoint = Path(sm.output.front).with_name("checkpoint.parquet")
 r = sm.params.robust
 model = resolve(sm.params.model)
 conditions = [(rw, float(v)) for rw in sm.params.runways for v in sm.params.sink_speeds]
@@ -25,7 +30,7 @@ baseline = on_conditions([{}], conditions, sm.params.model, sm.params.criteria, 
 unfinished = [f"{rw}/{v:g}" for rw, v in conditions
               if baseline[f"status@{condition_name(rw, v)}"].iloc[0] != "ok"]
 if unfinished:  # every design would be infeasible there: an empty front, not a result
-    raise ValueError(f"robust.t_max: value {r['t_max']:g} s; the baseline does not stop on "
+    raise InputError(f"robust.t_max: value {r['t_max']:g} s; the baseline does not stop on "
                      f"{', '.join(unfinished)}; allowed: a t_max it stops within on every "
                      "condition (icy runways take about 25 s)")
 for rw, v in conditions:  # x_f <= x_f_factor * the baseline's x_f on every condition
@@ -42,7 +47,7 @@ center = nom_pick or {k: (lo + hi) / 2 for k, (lo, hi) in sm.params.variables.it
 log.info("robust NSGA-II: pop %d, %d generations over %d conditions, around %s", r["pop_size"],
          r["generations"], len(conditions), center)
 res = run_nsga2(problem, center, pop_size=r["pop_size"], generations=r["generations"],
-                seed=r["seed"], init_spread=r["init_spread"], checkpoint=sm.params.checkpoint)
+                seed=r["seed"], init_spread=r["init_spread"], checkpoint=checkpoint)
 require_front(res, "robust")
 nom = on_conditions(nom_front[names].to_dict("records"), conditions, sm.params.model,
                     sm.params.criteria, sm.threads, r["t_max"])

@@ -1,6 +1,7 @@
 """Robustness grid (Section 5.1.5): designs x runways x sink speeds, Figs. 9 and 10."""
 
-from gearwalk.io import read_metadata, read_parquet, setup_logging, write_csv, write_parquet
+from gearwalk.errors import InputError
+from gearwalk.io import read_metadata, read_parquet, start_job, write_csv, write_parquet
 from gearwalk.optimisation import read_optimum, references_from
 from gearwalk.paper import reference_from_input
 from gearwalk.plotting import fig9, fig10, heatmap
@@ -8,7 +9,7 @@ from gearwalk.robustness import grid, pareto_pick, sweeps
 from gearwalk.validation import read_baseline
 
 sm = snakemake  # noqa: F821
-log = setup_logging(sm.log[0])
+log = start_job(sm)
 r = sm.params.robustness
 refs = references_from(sm.params.references, read_baseline(sm.input.baseline).criteria,
                        reference_from_input(sm.input.reference))
@@ -21,7 +22,7 @@ if pick is not None:
     designs["pareto"] = pick
 fd = r["figure_design"]
 if fd not in designs:
-    raise ValueError(f"robustness.figure_design: {fd!r} has no design here (no Pareto solution "
+    raise InputError(f"robustness.figure_design: {fd!r} has no design here (no Pareto solution "
                      f"stops within x_f0 = {refs['x_f0']:.1f} m); allowed: {', '.join(designs)}")
 table = grid(designs, r["runways"], r["sink_speeds"], sm.params.model, sm.params.criteria,
              threads=sm.threads)

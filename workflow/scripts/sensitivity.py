@@ -2,13 +2,13 @@
 
 import pandas as pd
 
-from gearwalk.io import read_parquet, setup_logging, write_csv, write_json
+from gearwalk.io import read_parquet, start_job, write_csv, write_json
 from gearwalk.plotting import pareto_of_effects
 from gearwalk.paper import reference_from_input
 from gearwalk.sensitivity import compare_with_paper, contributions
 
 sm = snakemake  # noqa: F821
-log = setup_logging(sm.log[0])
+log = start_job(sm)
 s = sm.params.settings
 df = read_parquet(sm.input.responses)
 res = contributions(df, model=s["model"], bootstrap=s["bootstrap"],

@@ -4,7 +4,10 @@ nominal and the runway-robust picks."""
 
 import pandas as pd
 
-from gearwalk.io import read_json, read_parquet, setup_logging, write_csv, write_json, write_parquet
+from pathlib import Path
+
+from gearwalk.errors import InputError
+from gearwalk.io import read_json, read_parquet, start_job, write_csv, write_json, write_parquet
 from gearwalk.optimisation import PAPER_CONSTRAINTS, read_optimum
 from gearwalk.pareto import NSGA2_CONSTRAINTS, run_nsga2
 from gearwalk.plotting import uncertain_figure
@@ -13,7 +16,9 @@ from gearwalk.uncertain import (UncertainProblem, designs_on_members, member_bas
                                 optimise_uncertain, price_table)
 
 sm = snakemake  # noqa: F821
-log = setup_logging(sm.log[0])
+log = start_job(sm)
+# resumable: a killed run goes on from here (removed when the run ends)
+checkpoint = Path(sm.output.front).with_name("checkpoint.parquet")
 u = sm.params.uncertain
 model = sm.params.model
 members = [{"member": "0: study model", "model": model}]
@@ -28,7 +33,7 @@ log.info("%d members x %d conditions: %s", len(members), len(conditions),
 base = member_baselines(members, conditions, sm.params.criteria, sm.threads, u["t_max"])
 unfinished = base[base["status"] != "ok"]
 if len(unfinished):  # every design would fail there: no result, not an infeasible one
-    raise ValueError(f"uncertain.t_max: value {u['t_max']:g} s; the baseline does not stop on "
+    raise InputError(f"uncertain.t_max: value {u['t_max']:g} s; the baseline does not stop on "
                      + ", ".join(sorted(set(unfinished["member"].astype(str) + " @ "
                                             + unfinished["condition"].astype(str))))
                      + "; allowed: a t_max every member's baseline stops within on every "
@@ -64,7 +69,7 @@ nsga = u["nsga2"]
 # population holds the other picks, so the front starts from what the other stages found
 front = run_nsga2(problem(NSGA2_CONSTRAINTS), single["variables"], pop_size=nsga["pop_size"],
                   generations=nsga["generations"], seed=nsga["seed"],
-                  init_spread=nsga["init_spread"], checkpoint=sm.params.checkpoint,
+                  init_spread=nsga["init_spread"], checkpoint=checkpoint,
                   seeds=[v for k, v in picks.items() if k != "uncertainty-robust optimum"])
 order = {i: name for i, name in enumerate(["baseline", *picks])}
 long = pd.concat([base, on_members(list(picks.values()), 1)], ignore_index=True)  # 0: baseline

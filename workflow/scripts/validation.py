@@ -1,12 +1,12 @@
 """Validation stage: baseline run, Table 2 comparison, Figs. 4 and 6."""
 
-from gearwalk.io import setup_logging, write_csv, write_parquet
+from gearwalk.io import start_job, write_csv, write_parquet
 from gearwalk.plotting import fig4, fig6
 from gearwalk.paper import reference_from_input
 from gearwalk.validation import run_baseline, table2
 
 sm = snakemake  # noqa: F821
-log = setup_logging(sm.log[0])
+log = start_job(sm)
 result, baseline = run_baseline(sm.params.model, sm.params.criteria)
 log.info("baseline: status %s, %d rows, criteria %s", result.status, len(result.series),
          baseline.criteria)
