@@ -23,8 +23,9 @@ from gearwalk.io import ResultFileError, verify_results
 min_version("9.0")
 
 # a job's own Snakemake process on a cluster node (or a run: job) reads this file again:
-# the checks below are the submitting process's, once
-_CHECKS_RUN = str(workflow.exec_mode) == "default" and not workflow.remote_exec
+# the checks below are the submitting process's, once (there a check could delete a result
+# that another running job is writing: a CSV is written before its provenance)
+_CHECKS_RUN = workflow.is_main_process
 # whether this call runs jobs (not -n, --list-rules, --lint, --summary, ...): only then
 # does the start check delete what it finds damaged (workflow.dryrun is not set yet while
 # the Snakefile is read; the output settings are)
