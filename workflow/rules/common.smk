@@ -2,6 +2,7 @@
 # key-sorted Python values for `params:` (so a change reruns exactly what uses it).
 import json
 import sys
+import time
 from pathlib import Path
 
 from snakemake.utils import min_version, validate
@@ -91,3 +92,43 @@ def plain(value):
 # every parameter's value: a change of either reruns what depends on the model
 MODEL = plain(study_model(config["model"]))
 CRITERIA = plain(config["criteria"])
+
+
+# A job that failed for good, named: the default profile's `quiet: [rules, host]`
+# (profiles/default) also silences Snakemake's own "Error in rule ..." block, locally and
+# on a cluster, leaving only "Exiting because a job execution failed".
+_STARTED = time.time()
+
+
+def failed_job_report(jobs, slurm_logdir):
+    """For each failed job: its rule and wildcards, its log, and the SLURM executor's job
+    logs of this run (the plugin keeps those of failed jobs) with the last one's end."""
+    lines = []
+    for job in sorted(jobs, key=lambda j: (j.rule.name, str(j.wildcards_dict))):
+        wc = ", ".join(f"{k}={v}" for k, v in sorted(job.wildcards_dict.items()))
+        logs = ", ".join(map(str, job.log)) or "none"
+        lines.append(
+            f"gearwalk: job failed: rule {job.rule.name}"
+            + (f" ({wc})" if wc else "")
+            + f", log: {logs}"
+        )
+        folder = Path(slurm_logdir) / f"rule_{job.rule.name}" / "_".join(job.wildcards)
+        ours = [f for f in folder.glob("*.log") if f.stat().st_mtime >= _STARTED - 1]
+        for f in sorted(ours, key=lambda f: f.stat().st_mtime):
+            lines.append(f"    SLURM log: {f}")
+        if ours:
+            last = max(ours, key=lambda f: f.stat().st_mtime)
+            tail = last.read_text(errors="replace").splitlines()[-6:]
+            lines += [f"      | {line}" for line in tail]
+    return lines
+
+
+onerror:
+    if workflow.is_main_process:
+        try:
+            _failed = workflow.scheduler.failed
+            _logdir = getattr(workflow.executor_settings, "logdir", None)
+        except AttributeError:
+            _failed, _logdir = (), None
+        for _line in failed_job_report(_failed, _logdir or ".snakemake/slurm_logs"):
+            print(_line, file=sys.stderr)
