@@ -77,6 +77,8 @@ RESULTS = config.get("results_dir", "results").rstrip("/")
 # the numbers compared with: the paper's (built in) or a file of the user's own
 REFERENCE = [config["reference_data"]] if config.get("reference_data") else []
 ENV = "../envs/gearwalk.yaml"
+# every rule's `resources:` (mem_mb, runtime; the one place they are written, what a cluster
+# job asks for) come from measured benchmarks with a margin: bench/resources.py --check
 # threads of the jobs that come in sets (identification forms, optimisation cases) and of
 # nsga2 and robust: half the cores, so two run side by side and one's serial work (start-up,
 # scoring, a one-run Nelder-Mead step) overlaps the other's batches (bench/bench_stages.py)

@@ -14,8 +14,8 @@ rule doe_sample:
     conda:
         ENV
     resources:
-        mem_mb=500,
-        runtime=2,
+        mem_mb=800,
+        runtime=6,
     params:
         n_samples=DOE["n_samples"],
         seed=DOE["seed"],
@@ -40,8 +40,8 @@ rule doe_chunk:
         ENV
     threads: 1
     resources:
-        mem_mb=400,
-        runtime=2,
+        mem_mb=700,
+        runtime=5,
     params:
         model=MODEL,
         criteria=CRITERIA,
@@ -63,7 +63,7 @@ rule doe:
     conda:
         ENV
     resources:
-        mem_mb=300,
-        runtime=1,
+        mem_mb=600,
+        runtime=5,
     script:
         "../scripts/doe_gather.py"

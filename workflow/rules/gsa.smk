@@ -14,8 +14,8 @@ rule gsa_sample:
     conda:
         ENV
     resources:
-        mem_mb=400,
-        runtime=2,
+        mem_mb=700,
+        runtime=5,
     params:
         ranges=DOE["ranges"],
         n_base=GSA["n_base"],
@@ -33,6 +33,10 @@ use rule doe_chunk as gsa_chunk with:
         f"{RESULTS}/logs/gsa_chunk_{{chunk}}.log",
     benchmark:
         f"{RESULTS}/benchmarks/gsa_chunk_{{chunk}}.tsv"
+    # a Saltelli chunk runs longer than a DOE chunk (the study's: 2816 runs against 250)
+    resources:
+        mem_mb=700,
+        runtime=7,
     params:
         model=MODEL,
         criteria=CRITERIA,
@@ -73,8 +77,8 @@ rule gsa:
     conda:
         ENV
     resources:
-        mem_mb=600,
-        runtime=3,
+        mem_mb=800,
+        runtime=5,
     params:
         resamples=GSA["resamples"],
         sobol_resamples=GSA["sobol_resamples"],

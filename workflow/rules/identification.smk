@@ -26,8 +26,8 @@ rule identify_form:
         ENV
     threads: SET_THREADS
     resources:
-        mem_mb=600,
-        runtime=5,
+        mem_mb=800,
+        runtime=10,
     params:
         form=lambda wc: IDENT["forms"][wc.form],
         search=IDENT["search"],
@@ -57,8 +57,8 @@ rule identify_tradeoff:
         ENV
     threads: SET_THREADS
     resources:
-        mem_mb=600,
-        runtime=10,
+        mem_mb=800,
+        runtime=6,
     params:
         tradeoff=TRADEOFF,
         search=IDENT["search"],
@@ -85,8 +85,8 @@ rule identify_members:
         ENV
     threads: SET_THREADS
     resources:
-        mem_mb=600,
-        runtime=5,
+        mem_mb=700,
+        runtime=8,
     params:
         selection={k: IDENT["ensemble"][k] for k in ("members", "spread", "refine")},
         tolerances=IDENT["tolerances"],
@@ -111,8 +111,8 @@ rule identify_ensemble:
         ENV
     threads: SET_THREADS
     resources:
-        mem_mb=600,
-        runtime=5,
+        mem_mb=700,
+        runtime=6,
     params:
         ensemble={k: IDENT["ensemble"][k] for k in ("optimisation",)},
         cases={
@@ -155,8 +155,8 @@ rule identify:
         ENV
     threads: workflow.cores
     resources:
-        mem_mb=500,
-        runtime=2,
+        mem_mb=700,
+        runtime=5,
     params:
         forms=FORMS,
         model=MODEL,

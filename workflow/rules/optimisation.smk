@@ -26,8 +26,8 @@ rule optimise:
         ENV
     threads: SET_THREADS
     resources:
-        mem_mb=600,
-        runtime=3,
+        mem_mb=700,
+        runtime=6,
     params:
         case=lambda wc: OPT["cases"][wc.case],
         settings=OPT_SETTINGS,
@@ -55,8 +55,8 @@ rule optimise_paper:
         ENV
     threads: SET_THREADS
     resources:
-        mem_mb=600,
-        runtime=3,
+        mem_mb=700,
+        runtime=6,
     params:
         case=lambda wc: OPT["cases"][wc.case],
         paper=PAPER_OPT,
@@ -90,8 +90,8 @@ rule optima:
     conda:
         ENV
     resources:
-        mem_mb=500,
-        runtime=1,
+        mem_mb=800,
+        runtime=5,
     params:
         cases=CASES,
         model=MODEL,

@@ -26,8 +26,8 @@ rule nsga2:
         ENV
     threads: SET_THREADS
     resources:
-        mem_mb=600,
-        runtime=6,
+        mem_mb=700,
+        runtime=14,
     params:
         nsga2=NSGA,
         references=OPT["references"],
@@ -59,8 +59,8 @@ rule fig12:
     conda:
         ENV
     resources:
-        mem_mb=400,
-        runtime=1,
+        mem_mb=600,
+        runtime=5,
     params:
         cases=CASES,
     script:

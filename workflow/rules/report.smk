@@ -87,8 +87,8 @@ rule report:
     conda:
         ENV
     resources:
-        mem_mb=500,
-        runtime=1,
+        mem_mb=700,
+        runtime=5,
     params:
         config=plain(config),
         cases=CASES,

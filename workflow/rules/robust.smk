@@ -29,7 +29,7 @@ rule robust:
     threads: SET_THREADS
     resources:
         mem_mb=800,
-        runtime=10,
+        runtime=12,
     params:
         robust=ROBUST,
         variables=NSGA["variables"],

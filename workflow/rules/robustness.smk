@@ -34,8 +34,8 @@ rule robustness:
         ENV
     threads: workflow.cores
     resources:
-        mem_mb=700,
-        runtime=3,
+        mem_mb=900,
+        runtime=5,
     params:
         robustness=ROB,
         cases=CASES,

@@ -22,8 +22,8 @@ rule sensitivity:
     conda:
         ENV
     resources:
-        mem_mb=500,
-        runtime=2,
+        mem_mb=700,
+        runtime=5,
     params:
         settings=plain(config["sensitivity"]),  # the ranges travel in responses.parquet
     script:

@@ -28,7 +28,7 @@ rule uncertain:
     threads: workflow.cores
     resources:
         mem_mb=800,
-        runtime=10,
+        runtime=14,
     params:
         uncertain=UNCERTAIN,
         variables=plain(config["optimisation"]["cases"][UNCERTAIN["case"]]["variables"]),

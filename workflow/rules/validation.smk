@@ -24,8 +24,8 @@ rule validation:
     conda:
         ENV
     resources:
-        mem_mb=500,
-        runtime=2,
+        mem_mb=800,
+        runtime=6,
     params:
         model=MODEL,
         criteria=CRITERIA,
