@@ -4,10 +4,18 @@ The numba cache is keyed by the package's source (``gearwalk._cache``); after an
 first simulation in every process compiles (about 10 s of one core). Without this, the
 test workers and the small study's Snakemake jobs, started together, would each compile the
 same code at once; here one process fills the cache and they all load it.
+
+Also the small study, run once and shared by the tests that read it (``study``).
 """
 
+import shutil
 import subprocess
 import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def pytest_configure(config):
@@ -16,3 +24,17 @@ def pytest_configure(config):
     subprocess.run([sys.executable, "-c", "import gearwalk as gw; "
                     "gw.simulate_batch([{}], memo=False); gw.simulate()"],
                    capture_output=True, check=False)
+
+
+@pytest.fixture(scope="session")
+def study(tmp_path_factory):
+    """The small study (config/test.yaml) run locally on 2 cores, once per test session (per
+    pytest-xdist worker: the tests that use it share the ``small_study`` group): its folder."""
+    wd = tmp_path_factory.mktemp("study")
+    shutil.copytree(ROOT / "config", wd / "config")
+    cmd = [sys.executable, "-m", "snakemake", "-s", str(ROOT / "Snakefile"), "-d", str(wd),
+           "--configfile", str(wd / "config" / "test.yaml"), "--cores", "2"]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        raise AssertionError(f"the small study failed:\n{r.stdout}\n{r.stderr}")
+    return wd

@@ -72,12 +72,8 @@ def jobs_after(workdir, patch):
     return jobs
 
 
-@pytest.fixture(scope="module")
-def study(tmp_path_factory):
-    wd = tmp_path_factory.mktemp("study")
-    shutil.copytree(ROOT / "config", wd / "config")
-    smk(wd)
-    return wd
+# the small study, run once: the `study` fixture of tests/conftest.py (shared with the SLURM
+# tests of tests/test_slurm.py, which compare their cluster run with it)
 
 
 def test_all_outputs_exist(study):
