@@ -68,11 +68,13 @@ identification:
     max_iterations: 6
   search:             # per form; a form may override any of these under `search:`
     screen: 150       # Latin-hypercube points (13 runs each)
-    starts: 2         # least-squares refinements from the best, spread-out points
+    starts: 3         # least-squares refinements from the best, spread-out points
     spread: 0.2
     max_iterations: 12
     fd_step: 1.0e-2
     seed: 1
+    polish: 6         # least-squares iterations from the best end, at half the step, until J
+    polish_ftol: 1.0e-3  # changes by less than this fraction
   forms:
     first_study:
       description: the first study's model (PID from brake onset, valve lag), fitted to Table 2 only

@@ -1,7 +1,7 @@
 # Small study for CI and tests: merged over config.yaml with --configfile config/test.yaml.
 results_dir: results_test   # keeps the paper study's results/ untouched
 identification:
-  search: {screen: 6, starts: 1, max_iterations: 2}
+  search: {screen: 6, starts: 1, max_iterations: 2, polish: 1}
   evidence:
     table3: {n: 24, seed: 3, regression: linear}
   tradeoff: {values: [100.0, 20.0], max_iterations: 1}

@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from .determinism import stable_ties
 from .errors import InputError
 from .bounds import Bounds
 from .io import read_json, write_json
@@ -458,6 +459,7 @@ def _start_points(problem: Problem, start: dict, starts: int, seed: int, screen:
     return points
 
 
+@stable_ties()  # ties sorted by their index, on every CPU (gearwalk.determinism)
 def _nelder_mead(problem: Problem, u, step: float, nm: dict) -> None:
     """Bounded Nelder-Mead from ``u`` with a simplex of twice the final pattern step."""
     from scipy.optimize import minimize  # scipy where used: see gearwalk.identification.scoring

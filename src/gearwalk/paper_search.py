@@ -41,6 +41,7 @@ import math
 import numpy as np
 from scipy.optimize import minimize
 
+from .determinism import stable_ties
 from .errors import InputError
 from .optimisation import OptimisationResult, Problem, _best, evaluate_arrays
 
@@ -143,6 +144,7 @@ def patternsearch(merit: _Merit, x0, scale, mesh=1.0, mesh_tolerance=1.0e-6,
     return x, F, mesh, matlab_evals
 
 
+@stable_ties()  # ties sorted by their index, on every CPU (gearwalk.determinism)
 def fminsearch(merit: _Merit, x0, max_evaluations=None, tol_x=1.0e-4, tol_fun=1.0e-4):
     """MATLAB's ``fminsearch`` (Nelder-Mead, its initial simplex and tolerances) on
     ``merit`` from ``x0``; scipy's Nelder-Mead is the same algorithm with the same defaults."""

@@ -42,6 +42,7 @@ from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.core.problem import Problem as PymooProblem
 from pymoo.indicators.hv import HV
 
+from .determinism import stable_ties
 from .errors import InputError
 from .io import ResultFileError, read_parquet, write_parquet
 from .optimisation import FAILED, PAPER_CONSTRAINTS, Problem
@@ -258,6 +259,7 @@ def _front(algorithm, evals: pd.DataFrame, sort_by: str = "x_f") -> pd.DataFrame
     return front.sort_values(sort_by).reset_index(drop=True)
 
 
+@stable_ties()  # ties sorted by their index, on every CPU (gearwalk.determinism)
 def run_nsga2(problem: Problem, center: dict, pop_size: int = 80, generations: int = 200,
               seed: int = 1, init_spread: float = 0.1, checkpoint=None,
               stop_after=None, seeds=(), checkpoint_every: float = 5.0) -> ParetoResult:

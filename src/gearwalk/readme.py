@@ -35,8 +35,9 @@ def _verdict_table(s: dict) -> str:
 
 def _ranking_table(s: dict) -> str:
     lines = ["| rank | form | groups met | targets | B: statements, designs feasible | "
-             "C: min. rank correlation, gains' share of λ_max | D: frequencies |",
-             "|---|---|---|---|---|---|---|"]
+             "C: min. rank correlation, gains' share of λ_max | D: frequencies | other basins "
+             "within 5 % of J |",
+             "|---|---|---|---|---|---|---|---|"]
     for r in s["ranking"]:
         c = r.get("C_min_spearman")
         g = r.get("C_gains_lambda_pct")
@@ -44,7 +45,8 @@ def _ranking_table(s: dict) -> str:
                      f"{r['n_met']}/{r['n_targets']} | {r.get('B_statements')}, "
                      f"{r.get('B_designs_feasible')} | "
                      f"{'–' if c is None else f'{c:+.2f}'}, "
-                     f"{'–' if g is None else f'{g:.1f} %'} | {r.get('D_frequencies', '')} |")
+                     f"{'–' if g is None else f'{g:.1f} %'} | {r.get('D_frequencies', '')} | "
+                     f"{r.get('ties') or 'none'} |")
     return "\n".join(lines)
 
 
@@ -53,11 +55,7 @@ def _baseline(s: dict) -> str:
     return (f"Baseline of the study model (`{s['best_form']}`): x_f {b['x_f']:.1f} m, "
             f"σ_max {b['sigma_max']:.3f}, λ_max {b['lambda_max']:.4f} rad, M_b,max "
             f"{b['M_b_max']:.0f} N m; STFT references A_λmax0 {b['A_lambda_max']:.4f} rad, "
-            f"A_Mbmax0 {b['A_Mb_max']:.0f} N m"
-            + (f"; {s['job_time_s']:.0f} s of job time in the last full run" if
-               s.get("job_time_s") else "")
-            + (f" ({s['elapsed_s']:.0f} s of wall time, jobs side by side)." if
-               s.get("elapsed_s") else "."))
+            f"A_Mbmax0 {b['A_Mb_max']:.0f} N m.")
 
 
 def _tradeoff(s: dict) -> str:

@@ -100,7 +100,8 @@ RANKING_WORDS = {"rank": "rank", "form": "form", "groups_met": "groups met",
                  "C_spearman": "C: rank correlation per Table 3 column",
                  "C_gains_lambda_pct": "C: the gains' share of lambda_max [%]",
                  "D_frequencies": "D: dominant frequencies (Fig. 6)",
-                 "D_missed": "D: checks missed"}
+                 "D_missed": "D: checks missed",
+                 "ties": "other basins within 5 % of the fit's J"}
 
 
 def provenance(config: dict, benchmarks, root=".") -> dict:
@@ -713,7 +714,7 @@ def study_summary(d: dict, reference: Reference = PAPER, stage_times=None,
     rank = d["ranking"]
     cols = [c for c in ("rank", "form", "groups_met", "n_met", "n_targets", "B_statements",
                         "B_designs_feasible", "C_min_spearman", "C_gains_lambda_pct",
-                        "D_frequencies", "J_all", "worst", "values") if c in rank.columns]
+                        "D_frequencies", "J_all", "worst", "values", "ties") if c in rank.columns]
     out = {"reference": reference.name,
            "verdicts": [{k: (v if isinstance(v, str) else fmt(v)) for k, v in r.items()}
                         for r in rows],

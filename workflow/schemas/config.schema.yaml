@@ -36,6 +36,8 @@ definitions:
       max_iterations: {type: integer, minimum: 0}
       fd_step: {type: number, exclusiveMinimum: 0, maximum: 0.5}
       seed: {type: integer, minimum: 0}
+      polish: {type: integer, minimum: 0}
+      polish_ftol: {type: number, exclusiveMinimum: 0}
     additionalProperties: false
   pattern_search:
     type: object

@@ -15,6 +15,7 @@ import logging
 import numpy as np
 import pandas as pd
 
+from ..errors import InputError
 from ..paper import PAPER, Reference
 from ..progress import Progress
 from ..sampling import latin_hypercube
@@ -34,6 +35,7 @@ class _Evaluator:
         self.threads = threads
         self.reference = reference
         self.records = []
+        self.units = []  # the unit-cube point of each record
         self.best = (np.inf, None, None, None, None)
         self.designs = published_designs(reference)
         self.n_designs = len(self.designs)
@@ -54,6 +56,7 @@ class _Evaluator:
                 if k in s:
                     rec[k] = s[k]
             self.records.append(rec)
+            self.units.append(u.copy())
             if s["J"] < self.best[0]:
                 self.best = (s["J"], u.copy(), s, t, sec)
         zs = [self._vector(t, s, sec, c) for t, s, sec, c in zip(tables, scores, secs, c_terms)]
@@ -102,7 +105,25 @@ class _Evaluator:
         return pd.DataFrame(self.records)
 
 
-def _refine(ev: _Evaluator, u0, max_iterations=20, fd_step=0.01, phase="refine", bar=None):
+# The refinements evaluate their iterates on this grid of the unit cube (2^-20, about 1e-6 of
+# each free value's range). The least squares' steps come out of LAPACK, whose last bits
+# depend on the CPU and the BLAS kernels it picks (SkylakeX, Haswell, Zen, ...); on a rugged
+# objective such a last-bit difference, evaluated as it is, sends a refinement into another
+# basin (both_lags: J_all 0.14 on one machine, 0.79 on another). Rounded to the grid, the
+# iterates, and so every simulated point, are the same on every machine (a last-bit
+# difference crosses a grid boundary with a probability of about 1e-10 per coordinate); the
+# grid is far finer than the least squares' tolerances (xtol 1e-4).
+GRID = 2.0 ** -20
+
+
+def on_grid(u) -> np.ndarray:
+    """``u`` rounded to the refinements' grid :data:`GRID` (exact in binary floating point:
+    a multiplication by a power of two, a rounding to an integer and a division)."""
+    return np.rint(np.asarray(u, dtype=float) / GRID) * GRID
+
+
+def _refine(ev: _Evaluator, u0, max_iterations=20, fd_step=0.01, phase="refine", bar=None,
+            ftol=1.0e-4):
     """Bounded least squares on the normalised residuals in the unit cube.
 
     :func:`scipy.optimize.least_squares` (trust-region reflective) with a forward-difference
@@ -116,6 +137,7 @@ def _refine(ev: _Evaluator, u0, max_iterations=20, fd_step=0.01, phase="refine",
     last = {}
 
     def fun(u):
+        u = on_grid(np.clip(u, 0.0, 1.0))  # the same point on every machine
         key = u.tobytes()
         if key not in last:
             J, zs, _ = ev(u[None, :], phase)
@@ -126,27 +148,82 @@ def _refine(ev: _Evaluator, u0, max_iterations=20, fd_step=0.01, phase="refine",
     def jac(u):
         if bar is not None:
             bar.update(step=1)
+        u = on_grid(np.clip(u, 0.0, 1.0))
         r = fun(u)
         H = np.where(u + fd_step <= 1.0, fd_step, -fd_step)
         _, zp, _ = ev(u[None, :] + np.diag(H), f"{phase} jacobian")
         R = np.where(np.isfinite(np.array(zp)), np.array(zp), 1.0e3)
         return ((R - r[None, :]) / H[:, None]).T
 
-    u0 = np.clip(np.asarray(u0, float), 0.0, 1.0)
-    try:
-        least_squares(fun, u0, jac=jac, bounds=(0.0, 1.0), method="trf",
-                      max_nfev=2 * max_iterations + 1, xtol=1e-4, ftol=1e-4, gtol=1e-8)
-    except (ValueError, np.linalg.LinAlgError) as exc:  # e.g. a start whose runs all fail
-        log.warning("%s: least squares stopped: %s", phase, exc)
-    J_best, u_best = ev.best[0], ev.best[1]
-    log.info("%s: best J %.4f", phase, J_best)
-    return u_best, J_best
+    u0 = on_grid(np.clip(np.asarray(u0, float), 0.0, 1.0))
+    first = len(ev.records)
+    if max_iterations > 0:
+        try:
+            least_squares(fun, u0, jac=jac, bounds=(0.0, 1.0), method="trf",
+                          max_nfev=2 * max_iterations + 1, xtol=1e-4, ftol=ftol, gtol=1e-8)
+        except (ValueError, np.linalg.LinAlgError) as exc:  # e.g. a start whose runs all fail
+            log.warning("%s: least squares stopped: %s", phase, exc)
+    else:
+        fun(u0)
+    # this refinement's own best (the evaluator's best is over every refinement)
+    mine = ev.records[first:]
+    k = min(range(len(mine)), key=lambda i: (mine[i]["J"], i)) if mine else None
+    u_end = ev.units[first + k] if mine else u0
+    J_end = float(mine[k]["J"]) if mine else np.inf
+    log.info("%s: ends at J %.4f (best of every refinement so far %.4f)", phase, J_end,
+             ev.best[0])
+    return u_end, J_end
+
+
+# what makes two refinements' ends the same basin, and when two basins count as a tie
+BASIN_DISTANCE = 0.05  # unit cube: ends closer than this are one basin
+BASIN_TOLERANCE = 0.05  # relative J: a second basin within 5 % of the best is reported as one
+
+
+def basins(ends: list, names, distance: float = BASIN_DISTANCE,
+           tolerance: float = BASIN_TOLERANCE) -> list[dict]:
+    """The distinct basins among refinements' ends, best first.
+
+    Parameters
+    ----------
+    ends : list of dict
+        Each refinement's end: ``phase``, ``u`` (its unit-cube point), ``J``, ``J_all``,
+        ``n_met`` and the free values.
+    names : sequence of str
+        The free values' names.
+    distance : float
+        Ends closer than this (unit cube) belong to one basin (its best end stands for it).
+    tolerance : float
+        A basin whose ``J`` lies within this fraction of the best's is marked ``tie``: the
+        fit cannot tell the two apart.
+
+    Returns
+    -------
+    list of dict
+        ``phase``, ``J``, ``J_all``, ``n_met``, the free values, ``ends`` (how many ends
+        fell into it) and ``tie`` (False for the best).
+    """
+    out = []
+    for e in sorted(ends, key=lambda e: (e["J"], e["phase"])):  # ties by name: a rule
+        home = next((b for b in out if np.linalg.norm(b["_u"] - e["u"]) < distance), None)
+        if home is not None:
+            home["ends"] += 1
+            continue
+        out.append({"_u": np.asarray(e["u"], float), "phase": e["phase"], "J": e["J"],
+                    "J_all": e["J_all"], "n_met": e["n_met"],
+                    **{n: e[n] for n in names}, "ends": 1})
+    for b in out:
+        b.pop("_u")
+        b["tie"] = bool(out and b is not out[0] and np.isfinite(out[0]["J"])
+                        and b["J"] <= out[0]["J"] * (1.0 + tolerance))
+    return out
 
 
 def identify(form: Form, screen: int = 200, starts: int = 3, spread: float = 0.2,
              max_iterations: int = 20, fd_step: float = 0.01, seed: int = 1,
              tolerances=None, threads=None, reference: Reference = PAPER,
-             table3: dict | None = None) -> FormResult:
+             table3: dict | None = None, polish: int = 6, polish_ftol: float = 1.0e-3,
+             jitter: float = 0.0, jitter_seed: int = 0) -> FormResult:
     """Fit a form's free values to the published results.
 
     Parameters
@@ -173,10 +250,23 @@ def identify(form: Form, screen: int = 200, starts: int = 3, spread: float = 0.2
     table3 : dict, optional
         The design of group C inside the fit (keywords of :func:`table3_evidence`), used
         when the form has a ``table3_weight``.
+    polish : int
+        Least-squares iterations of the final polish from the best end (0: none), at half
+        the finite-difference step, until the relative change of ``J`` is below
+        ``polish_ftol``.
+    polish_ftol : float
+        The polish's tolerance on ``J`` (relative).
+    jitter : float
+        Standard deviation of a seeded offset added to each refinement's start (unit
+        cube; 0 for the study): the perturbed starts of the stability check
+        (``bench/bench_machines.py --perturb``).
+    jitter_seed : int
+        The offsets' seed.
 
     Returns
     -------
     FormResult
+        Its ``basins`` list the refinements' distinct ends (:func:`basins`).
     """
     ev = _Evaluator(form, tolerances, threads, reference, table3)
     d = len(form.free)
@@ -189,17 +279,47 @@ def identify(form: Form, screen: int = 200, starts: int = 3, spread: float = 0.2
             break
         if all(np.linalg.norm(U[i] - q) >= spread for q in points):
             points.append(U[i])
-    bar = Progress(len(points) * max_iterations, f"identify {form.name}")
+    if jitter > 0.0:
+        rng = np.random.default_rng([seed, 7919, jitter_seed])
+        points = [np.clip(q + rng.normal(0.0, jitter, d), 0.0, 1.0) for q in points]
+    bar = Progress(len(points) * max_iterations + polish, f"identify {form.name}")
+    ends = []
     for k, u0 in enumerate(points):
         bar.update(k * max_iterations)
+        first = len(ev.records)
         u, Jk = _refine(ev, u0, max_iterations, fd_step, phase=f"refine {k + 1}", bar=bar)
+        ends.append(_end(ev, first, f"refine {k + 1}"))
         log.info("form %s: refinement %d/%d ends at J %.4f", form.name, k + 1, len(points), Jk)
-    bar.update(len(points) * max_iterations)
+    if polish > 0 and np.isfinite(ev.best[0]):
+        # the best end, polished at half the step to a stated tolerance on J
+        first = len(ev.records)
+        _refine(ev, ev.best[1], polish, fd_step / 2.0, phase="polish", bar=bar,
+                ftol=polish_ftol)
+        ends.append(_end(ev, first, "polish"))
+    bar.update(len(points) * max_iterations + polish)
     bar.close()
     _, u_best, s_best, t_best, sec_best = ev.best
     values = form.free.values_of(u_best)
     hist = ev.history
-    return FormResult(form, values, s_best, t_best, sec_best, hist, len(hist))
+    found = basins([e for e in ends if e is not None], form.free.names)
+    ties = [b for b in found if b["tie"]]
+    if ties:
+        log.warning("form %s: %d other basin(s) within %.0f %% of the best J %.4f: %s", form.name,
+                    len(ties), 100 * BASIN_TOLERANCE, found[0]["J"],
+                    "; ".join(f"J {b['J']:.4f} ({b['phase']})" for b in ties))
+    return FormResult(form, values, s_best, t_best, sec_best, hist, len(hist), found)
+
+
+def _end(ev: _Evaluator, first: int, phase: str) -> dict | None:
+    """The best of the evaluator's records from ``first`` on, as a refinement's end."""
+    mine = ev.records[first:]
+    if not mine:
+        return None
+    k = min(range(len(mine)), key=lambda i: (mine[i]["J"], i))
+    r = mine[k]
+    return {"phase": phase, "u": ev.units[first + k], "J": float(r["J"]),
+            "J_all": float(r["J_all"]), "n_met": int(r["n_met"]),
+            **{n: float(r[n]) for n in ev.form.free.names}}
 
 
 
@@ -260,7 +380,7 @@ def tradeoff(form: Form, start: dict, parameter: str, values, max_iterations: in
     from .scoring import statements_summary, table3_evidence
 
     if parameter not in form.free.names:
-        raise ValueError(f"tradeoff: {parameter!r} is not a free value of form {form.name}; "
+        raise InputError(f"tradeoff: {parameter!r} is not a free value of form {form.name}; "
                          f"allowed: {', '.join(form.free.names)}")
     rest = {k: [lo, hi] for k, lo, hi in zip(form.free.names, form.free.low, form.free.high)
             if k != parameter}

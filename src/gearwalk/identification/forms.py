@@ -92,6 +92,10 @@ class FormResult:
         ``max_abs_z``, ``meets``, ``phase`` (``screening``, ``refine <k>``).
     evaluations : int
         Parameter sets evaluated (each is thirteen simulations).
+    basins : list of dict
+        The refinements' distinct ends, best first (``J``, ``J_all``, ``n_met``, the free
+        values, ``ends``, ``tie``: within :data:`gearwalk.identification.fitting.
+        BASIN_TOLERANCE` of the best, which the fit cannot tell apart from it).
     """
 
     form: Form
@@ -101,6 +105,7 @@ class FormResult:
     secondary: pd.DataFrame
     history: pd.DataFrame = field(repr=False)
     evaluations: int = 0
+    basins: list = field(default_factory=list)
 
     @property
     def model(self) -> dict:
@@ -115,7 +120,8 @@ class FormResult:
                 "secondary_weight": f.secondary_weight, "table3_weight": f.table3_weight,
                 "start": f.start,
                 "values": self.values, "model": self.model, "score": self.score,
-                "evaluations": self.evaluations,
+                "evaluations": self.evaluations, "basins": self.basins,
+                "ties": [b for b in self.basins if b.get("tie")],
                 "at_bound": [n for n, lo, hi in zip(f.free.names, f.free.low, f.free.high)
                              if min(abs(self.values[n] - lo), abs(self.values[n] - hi))
                              <= 1e-6 * (hi - lo)]}

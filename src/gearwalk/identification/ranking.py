@@ -98,6 +98,9 @@ def gather(results: list, residuals: dict, secondary: dict, model: dict,
                      "secondary_worst": s.get("secondary_worst"),
                      "fitted_to": r["targets"], "evaluations": r["evaluations"],
                      "wall_time_s": r.get("wall_time_s"), "at_bound": ", ".join(r["at_bound"]),
+                     # other basins the fit cannot tell from its best (within 5 % of its J)
+                     "ties": "; ".join(f"J {b['J']:.4g} ({b['phase']})"
+                                       for b in r.get("ties") or []),
                      "values": ", ".join(f"{k}={v:.4g}" for k, v in r["values"].items())})
     ranking = pd.DataFrame(rows)
     ranking["B_count"] = [int((r.get("groups") or {}).get("B", {}).get("n_met", 0))
