@@ -488,7 +488,7 @@ def test_regression_terms_counts_the_surfaces_coefficients():
 
 
 CRIT = ("x_f, sigma_max, lambda_max, M_b_max, A_lambda, A_lambda_hf, A_Mb_hf, A_lambda_max, "
-        "A_Mb_max, t_lambda_max, t_stop")
+        "A_Mb_max, t_lambda_max, t_stop, torque_limited, releasing, sigma_mean")
 CASES3 = "structure_feedback, feedback, feedforward"
 EXACT_CASES = [
     ("doe.chunks", 1000, "doe.chunks: value 1000 exceeds doe.n_samples=500"),

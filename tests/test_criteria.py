@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 import gearwalk as gw
-from gearwalk.performance import C_AL, C_ALHF, C_ALMAX, C_AMBHF, C_LAM, C_TLAM, N_CRIT, criteria_kernel, settings_vector
+from gearwalk.performance import (C_AL, C_ALHF, C_ALMAX, C_AMBHF, C_LAM, C_REL, C_SMEAN, C_TLAM,
+                                  C_TLIM, N_CRIT, criteria_kernel, settings_vector)
 
 
 @pytest.mark.parametrize("k", [3, 5, 8, 20, 100])
@@ -42,12 +43,28 @@ def test_criteria_kernel_on_synthetic_series():
                    + 0.001 * np.sin(2 * np.pi * 19.53125 * t), 0.0)
     Mb = np.where(t >= 1.0, 20000 + 300 * np.sin(2 * np.pi * 11.71875 * t), 0.0)
     out = np.empty(N_CRIT)
-    criteria_kernel(t, t * 10, lam, np.zeros(n), Mb, n, kb, 1.0 / fs, settings_vector(), out)
+    criteria_kernel(t, t * 10, lam, np.zeros(n), Mb, n, kb, 1.0 / fs, settings_vector(),
+                    20300.0, out)
     assert out[C_LAM] == pytest.approx(lam[kb:].max())
     assert out[C_TLAM] == pytest.approx(t[kb + np.argmax(lam[kb:])])
     assert out[C_ALHF] == pytest.approx(0.001, rel=2e-2)  # only the 20 Hz ripple is >= 10 Hz
     assert out[C_AMBHF] == pytest.approx(300, rel=1e-3)
     assert out[C_ALMAX] > out[C_AL] > 0  # the decay makes later frames smaller
+    # the regime, by hand: with M_sm = 20300 the torque 20000 + 300 sin(...) is at its limit
+    # (>= 0.995 M_sm = 20198.5) where sin >= 0.66167: 27 % of each cycle, and falls in half
+    # of every period; the slip is 0 throughout
+    share = np.mean(Mb[kb:] >= 0.995 * 20300.0)
+    assert out[C_TLIM] == pytest.approx(share) and 0.25 < share < 0.29
+    falls = np.mean(Mb[kb + 1:] < Mb[kb:-1] - 1.0e-6 * 20300.0)
+    assert out[C_REL] == pytest.approx(falls) and 0.45 < falls < 0.55
+    assert out[C_SMEAN] == 0.0
+    criteria_kernel(t, t * 10, lam, np.full(n, 0.1), Mb, n, kb, 1.0 / fs, settings_vector(),
+                    float("nan"), out)  # no torque limit known: NaN, the slip still held
+    assert np.isnan(out[C_TLIM]) and np.isnan(out[C_REL]) and out[C_SMEAN] == pytest.approx(0.1)
+    # the mean slip is taken after the onset window (sigma_window = 2 s from t_brake)
+    sig = np.where(t < 3.0, 0.8, 0.15)
+    criteria_kernel(t, t * 10, lam, sig, Mb, n, kb, 1.0 / fs, settings_vector(), 1.0e9, out)
+    assert out[C_SMEAN] == pytest.approx(0.15) and out[C_TLIM] == 0.0
 
 
 def test_baseline_criteria_against_table2_and_section_3_3():

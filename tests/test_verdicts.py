@@ -13,7 +13,8 @@ import pytest
 from gearwalk.identification.ranking import group_rows
 from gearwalk.optimisation import FAILED, constraint_limit, constraint_values, record
 from gearwalk.paper import OPTIMA, REFERENCES, TABLE2, TABLE3, TABLE3_TOP5, TABLE7, PAPER
-from gearwalk.report import TOL, _verdict, group_verdicts, robustness_claims, spread_pick, verdicts
+from gearwalk.report import spread_pick
+from gearwalk.verdicts import TOL, band_verdict as _verdict, group_verdicts, robustness_claims, verdicts
 from gearwalk.robustness import pareto_pick
 
 
@@ -74,30 +75,36 @@ def test_group_verdicts_rows_in_full():
     assert rows[0] == {"group": grp, "item": "A: the 28 targets and the Table 7 trend",
                        "paper": "28 of 28", "ours": "28 of 28",
                        "difference": "worst baseline x_f -4.6 %", "verdict": "reproduced",
-                       "note": "form torque_lag; J 0.1330"}
+                       "note": "form torque_lag; J 0.1330", "why": "diff-identification"}
     assert rows[1] == {"group": grp, "item": "B: the statements of Sections 3.3 and 5.1.4, the "
                        "designs feasible", "paper": "50 of 50; 12 of 12",
                        "ours": "48 of 50; 10 of 12", "difference": "worst table7_2 x_f +3 %",
-                       "verdict": "partly", "note": "met: at least 47 statements and 11 designs"}
+                       "verdict": "partly", "note": "met: at least 47 statements and 11 designs",
+                       "why": "diff-B"}
     assert rows[2] == {"group": grp, "item": "C: Table 3 from a reduced LHS, per-column rank "
                        "correlation", "paper": "1.0 each",
                        "ours": "x_f +0.70, lambda_max +0.65, A_lambda +0.61, A_lambda_hf +0.20, "
                                "A_Mb_hf -0.10",
                        "difference": "the gains' share of lambda_max 0.5 % (paper 32.4 %)",
-                       "verdict": "partly", "note": "120 samples; met: every column at least 0.6"}
+                       "verdict": "partly", "note": "120 samples; met: every column at least 0.6",
+                       "why": "diff-C"}
     g["D"]["windows"] = [{"window": "1.5-2.5 s", "torque_hz": 8.0, "gear_walk_hz": 2.0},
                          {"window": "8.0-9.0 s", "ended": True}]
     assert group_verdicts(_study(g))[3] == {
         "group": grp, "item": "D: Fig. 6's frequencies of the baseline",
         "paper": "torque 4 Hz, then 6/11 Hz; gear walk 4 Hz, falling",
         "ours": "1.5-2.5 s: torque 8 Hz, gear walk 2 Hz", "difference": "2 of 3 statements",
-        "verdict": "partly", "note": "within 2 Hz"}
+        "verdict": "partly", "note": "within 2 Hz", "why": "diff-D"}
     # an own reference of four targets and no Table 7: A counts what there is
     own = {"A": {**g["A"], "n_targets": 4, "n_met": 3, "ratio": float("nan"), "meets": False}}
     a = group_verdicts(_study(own))
     assert len(a) == 1 and a[0]["item"] == "A: the 4 targets" and a[0]["paper"] == "4 of 4"
     assert a[0]["ours"] == "3 of 4" and a[0]["verdict"] == "not"
     assert group_verdicts({"identification": {"study_model": {}}}) == []
+    # a reference without statements: B is not compared (it read "0 of 0; 0 of 0 -> partly")
+    none = {**g, "B": {"n_met": 0, "n": 0, "designs_feasible": 0, "n_designs": 0,
+                       "worst": "", "meets": False}}
+    assert [r["item"][0] for r in group_verdicts(_study(none))] == ["A", "C", "D"]
 
 
 def test_group_verdicts_follow_the_rules_stated_in_their_notes():
@@ -144,14 +151,15 @@ def test_verdicts_of_a_hand_made_study():
                        "this_model": [466.0, 0.83], "error_vs_paper_model_pct": [-4.6, 12.0]})
     # a front whose lambda_max spans 0.0539-0.0732 exactly and x_f 9 % above the paper's ends
     front = pd.DataFrame({"lambda_max": [0.0539, 0.0732], "x_f": [1.09 * 456.1, 1.09 * 506.3]})
-    d = {"table2": t2, "sensitivity": {"paper_top5": list(TABLE3_TOP5),
-                                       "our_top5": ["k_lambda", "c_lambda", "K_p", "k_tx", "P_0"],
-                                       "top5_overlap": ["k_lambda", "c_lambda", "K_p"],
-                                       "spearman_average": 0.4},
+    d = {"table2": t2,
          "optima": {"feedback": _result(improvement=1.35 + 6.0, variables={"K_I": 2000.0},
-                                        criteria={"x_f": 470.0})},
+                                        criteria={"x_f": 470.0}),
+                    "feedforward": _result(improvement=25.68 - 4.0, variables={"K_I": 50.0},
+                                           criteria={"x_f": 463.0}),
+                    "structure_feedback": _result(improvement=10.81 + 21.8, variables={},
+                                                  criteria={"x_f": 465.7})},
          "paper_optima": {"feedback": {"variants": {"augmented_lagrangian": {
-             "lambda_improvement_pct": 1.35 + 20.0, "variables": {"K_p": 544.0, "K_I": 2236.0},
+             "lambda_improvement_pct": 0.0, "variables": {"K_p": 544.0, "K_I": 2236.0},
              "criteria": {"x_f": 460.0}}}}},
          "ensemble": [{"conclusion": "table5 design: lambda_max reduction [%]", "paper": 1.35,
                        "values": "3.35; 4.0", "min": 3.35, "max": 4.0, "n_members": 2},
@@ -161,45 +169,52 @@ def test_verdicts_of_a_hand_made_study():
          "robustness_claims": [{"claim": "c", "holds": False, "evidence": "e"}]}
     rows = {r["item"]: r for r in verdicts(d)}
     t2, t7 = "Table 2 (validation)", "Table 7 (Pareto set)"
-    assert list(rows.values()) == [
-        {"group": t2, "item": "x_f", "paper": 488.4, "ours": 466.0, "difference": "-4.6 %",
-         "verdict": "reproduced", "note": "baseline model against the paper's model"},
-        {"group": t2, "item": "sigma_max", "paper": 0.83, "ours": 0.83, "difference": "+12.0 %",
-         "verdict": "not", "note": "baseline model against the paper's model"},
-        {"group": "Table 3 (sensitivity)", "item": "five most influential parameters",
-         "paper": "k_lambda, c_lambda, K_p, K_I, K_D", "ours": "k_lambda, c_lambda, K_p, k_tx, P_0",
-         "difference": "3 of 5 shared; rank correlation 0.40", "verdict": "partly",
-         "note": "average contribution column"},
-        {"group": "Table 5 (optimisation)", "item": "feedback: lambda_max reduction [%]",
-         "paper": 1.35, "ours": pytest.approx(7.35), "difference": "+6.0 pp", "verdict": "partly",
-         "note": "our optimiser (multi-start pattern search, Nelder-Mead): K_I = 2000, x_f "
-                 "470.0 m (paper 456.9 m)"},
-        {"group": "Table 5 (optimisation)",
-         "item": "feedback with the paper's optimiser (augmented lagrangian)", "paper": 1.35,
-         "ours": pytest.approx(21.35), "difference": "+20.0 pp", "verdict": "not",
-         "note": "MATLAB's patternsearch then fminsearch, emulated, from the baseline: K_p 544.0, "
-                 "K_I 2\u202f236; x_f 460.0 m"},
-        {"group": "Tables 4-6 (the paper's designs on our model)",
-         "item": "table5 design: lambda_max reduction [%]", "paper": 1.35, "ours": "3.4-4.0",
-         "difference": "+2.0 pp (best calibration)", "verdict": "reproduced",
-         "note": "range over 2 admissible calibrations"},
-        {"group": t7, "item": "range of lambda_max [rad]", "paper": "0.05390-0.07320",
-         "ours": "0.05390-0.07320", "difference": "ends within 0 %", "verdict": "reproduced",
-         "note": "2 members (paper 9)"},
-        {"group": t7, "item": "range of x_f [m]", "paper": "456.1-506.3", "ours": "497.1-551.9",
-         "difference": "ends within 9 %", "verdict": "reproduced", "note": "2 members (paper 9)"},
-        {"group": t7, "item": "trend: lambda_max(b = 17) / lambda_max(b = 675)",
-         "paper": pytest.approx(0.0539 / 0.0732), "ours": pytest.approx(0.796),
-         "difference": "+0.060", "verdict": "partly",
-         "note": "the paper's nine designs on our model; rank correlation 0.90"},
-        {"group": "Section 5.1.5 (robustness)", "item": "c", "paper": "yes", "ours": "no",
-         "difference": "e", "verdict": "not", "note": ""}]
-    # Table 3: all five shared is reproduced, two is not
-    five = {**d, "sensitivity": {**d["sensitivity"], "top5_overlap": list(TABLE3_TOP5)}}
-    two = {**d, "sensitivity": {**d["sensitivity"], "top5_overlap": ["K_p", "K_I"]}}
-    key = "five most influential parameters"
-    assert {r["item"]: r for r in verdicts(five)}[key]["verdict"] == "reproduced"
-    assert {r["item"]: r for r in verdicts(two)}[key]["verdict"] == "not"
+    # (no contributions in d: no Table 3 rows; test_table3_verdicts_per_column has them)
+    assert [r["item"] for r in verdicts(d)] == [
+        "x_f", "sigma_max", "feedback: lambda_max reduction [%]",
+        "feedback with the paper's optimiser (augmented lagrangian)",
+        "feedforward: lambda_max reduction [%]", "structure_feedback: lambda_max reduction [%]",
+        "table5 design: lambda_max reduction [%]", "range of lambda_max [rad]",
+        "range of x_f [m]", "trend: lambda_max(b = 17) / lambda_max(b = 675)", "c"]
+    assert rows["x_f"] == {"group": t2, "item": "x_f", "paper": 488.4, "ours": 466.0,
+                           "difference": "-4.6 %", "verdict": "reproduced",
+                           "note": "baseline model against the paper's model",
+                           "why": "diff-identification"}
+    assert rows["sigma_max"]["verdict"] == "not"  # 12 % is beyond 10 %
+    # +6.0 pp: beyond 5 pp, within 15 pp but 444 % of 1.35: not by the numbers, and ours
+    # (7.35 %) is no longer "little" (< 5 %): not
+    fb = rows["feedback: lambda_max reduction [%]"]
+    assert (fb["verdict"], fb["difference"], fb["why"]) == ("not", "+6.0 pp", "diff-case-feedback")
+    assert fb["note"].startswith("our optimiser (multi-start pattern search, Nelder-Mead): K_I "
+                                 "= 2000, x_f 470.0 m (paper 456.9 m); ")
+    # 0 against 1.35: within 5 pp but 100 % of it: not reproduced; the paper's conclusion
+    # (the feedback gains alone buy little) holds: partly
+    po = rows["feedback with the paper's optimiser (augmented lagrangian)"]
+    assert po["verdict"] == "partly" and po["ours"] == 0.0 and po["difference"] == "-1.4 pp"
+    assert "its conclusion holds: the feedback gains alone buy little" in po["note"]
+    assert po["note"].startswith("MATLAB's patternsearch then fminsearch, emulated, from the "
+                                 "baseline: K_p 544.0, K_I 2\u202f236; x_f 460.0 m; ")
+    # -4.0 pp: within 5 pp and 15.6 % of 25.68: reproduced
+    assert rows["feedforward: lambda_max reduction [%]"]["verdict"] == "reproduced"
+    # +21.8 pp: not (the structure + feedback case has no qualitative conclusion to save it)
+    assert rows["structure_feedback: lambda_max reduction [%]"]["verdict"] == "not"
+    # the paper's table 5 design: the best calibration 3.35 against 1.35: +2.0 pp, 148 %:
+    # not by the numbers; 3.35 < 5: the feedback conclusion holds: partly
+    t5 = rows["table5 design: lambda_max reduction [%]"]
+    assert (t5["verdict"], t5["ours"], t5["difference"], t5["why"]) == (
+        "partly", "3.4-4.0", "+2.0 pp (best calibration)", "diff-designs")
+    assert rows["range of lambda_max [rad]"] == {
+        "group": t7, "item": "range of lambda_max [rad]", "paper": "0.05390-0.07320",
+        "ours": "0.05390-0.07320", "difference": "ends within 0 %", "verdict": "reproduced",
+        "note": "2 members (paper 9)", "why": "diff-front"}
+    assert rows["range of x_f [m]"]["verdict"] == "reproduced"  # 9 % is within 10 %
+    assert rows["range of x_f [m]"]["difference"] == "ends within 9 %"
+    trend = rows["trend: lambda_max(b = 17) / lambda_max(b = 675)"]
+    assert trend["paper"] == pytest.approx(0.0539 / 0.0732) and trend["ours"] == pytest.approx(0.796)
+    assert trend["verdict"] == "partly" and trend["difference"] == "+0.060"  # beyond 0.05
+    assert rows["c"] == {"group": "Section 5.1.5 (robustness)", "item": "c", "paper": "yes",
+                         "ours": "no", "difference": "e", "verdict": "not", "note": "",
+                         "why": "diff-robustness"}
     # a case the reference has no row for is not in the verdict table (it is reported by its
     # own objective instead); no Table 7 in the reference: no Table 7 rows
     extra = {**d, "optima": {**d["optima"], "mine": d["optima"]["feedback"]}}
@@ -213,17 +228,102 @@ def test_verdicts_of_a_hand_made_study():
     assert rows_own["range of x_f [m]"]["note"] == "2 members (drop test: 9)"
     assert rows_own["c"]["paper"] == "claimed by the paper"
     assert rows_own["c"]["group"] == "the paper's Section 5.1.5 (robustness)"
-    assert rows["x_f"]["verdict"] == "reproduced" and rows["sigma_max"]["verdict"] == "not"
-    assert rows["five most influential parameters"]["verdict"] == "partly"  # 3 of 5
-    fb = rows["feedback: lambda_max reduction [%]"]
-    assert fb["verdict"] == "partly" and fb["difference"] == "+6.0 pp"
-    assert rows["range of lambda_max [rad]"]["verdict"] == "reproduced"
-    assert rows["range of x_f [m]"]["verdict"] == "reproduced"  # 9 % is within 10 %
-    assert rows["range of x_f [m]"]["difference"] == "ends within 9 %"
-    trend = rows["trend: lambda_max(b = 17) / lambda_max(b = 675)"]
-    assert trend["paper"] == pytest.approx(0.0539 / 0.0732)
-    assert trend["verdict"] == "partly"  # 0.06 off: beyond 0.05, within 0.10
-    assert rows["c"]["verdict"] == "not" and rows["c"]["ours"] == "no"
+
+
+@pytest.mark.parametrize("ours,paper,case,expect", [
+    (10.81, 10.81, None, "reproduced"), (15.81, 10.81, None, "reproduced"),  # 5 pp, 46 %?
+    (0.0, 1.35, None, "not"), (0.0, 1.35, "feedback", "partly"), (6.0, 1.35, "feedback", "not"),
+    (25.68 + 5.0, 25.68, "feedforward", "reproduced"), (25.68 + 5.1, 25.68, None, "partly"),
+    (25.68 - 12.0, 25.68, None, "partly"), (25.68 - 14.0, 25.68, None, "not"),  # 47, 55 %
+    (25.68 - 15.1, 25.68, None, "not"),
+    (25.68 - 15.1, 25.68, "feedforward", "not"), (16.0, 25.68, "feedforward", "partly"),
+    (float("nan"), 1.0, None, "not")])
+def test_improvement_verdict_needs_the_absolute_and_the_relative_tolerance(ours, paper, case,
+                                                                          expect):
+    from gearwalk.verdicts import improvement_verdict
+
+    # reproduced: within 5 pp and 20 % of the published value; partly: within 15 pp and
+    # 50 %, or the paper's conclusion holding (feedback: ours < 5 %; feedforward: >= 15 %)
+    if (ours, paper) == (15.81, 10.81):  # 5 pp but 46 % of 10.81: only partly
+        expect = "partly"
+    assert improvement_verdict(ours, paper, case)[0] == expect
+
+
+def _long(table: dict) -> pd.DataFrame:
+    """Contributions [%] in long form from ``{parameter: (x_f, lambda_max, A_lambda,
+    A_lambda_hf, A_Mb_hf)}``."""
+    cols = ("x_f", "lambda_max", "A_lambda", "A_lambda_hf", "A_Mb_hf")
+    return pd.DataFrame([{"parameter": p, "response": c, "contribution": v}
+                         for p, vals in table.items() for c, v in zip(cols, vals)])
+
+
+def test_table3_verdicts_per_column():
+    from gearwalk.verdicts import table3_verdicts
+
+    # the paper's own Table 3: every statement holds, every rank correlation is 1
+    paper = {k: v[:5] for k, v in TABLE3.items()}
+    rows = {r["item"].split(" column")[0]: r for r in table3_verdicts(_long(paper))}
+    assert [r["verdict"] for r in rows.values()] == ["reproduced"] * 6
+    assert rows["x_f"]["difference"] == "1 of 1 named in our top 1 (K_p); rank correlation +1.00"
+    assert rows["A_Mb_hf"]["difference"] == "the PID gains 60 %; rank correlation +1.00"
+    avg = rows["five most influential parameters (average"]
+    assert avg["difference"] == "5 of 5 shared; rank correlation +1.00"
+    assert all(r["why"] == "diff-table3" for r in rows.values())
+    # ours: lambda_max all k_lambda (86.6 %, the gains 0.5 %): its named pair 1 of 2, the
+    # column's rank correlation low; x_f reversed: K_p last
+    ours = {k: list(v) for k, v in paper.items()}
+    for k in ours:
+        ours[k][1] = 1.0
+    ours["k_lambda"][1], ours["K_p"][1], ours["K_I"][1], ours["K_D"][1] = 86.6, 0.2, 0.2, 0.1
+    ours["c_lambda"][1] = 0.5
+    order = sorted(paper, key=lambda k: paper[k][0])  # x_f: the paper's smallest first
+    for rank, k in enumerate(order):
+        ours[k][0] = float(30 - 3 * rank)  # reversed
+    rows = {r["item"].split(" column")[0]: r for r in table3_verdicts(_long(ours))}
+    lam = rows["lambda_max"]
+    assert lam["verdict"] == "not", lam  # c_lambda not second, rank correlation below 0.6
+    assert lam["difference"].startswith("1 of 2 named in our top 2 (k_lambda, ")
+    assert rows["x_f"]["verdict"] == "not"  # K_p last, rho -1
+    assert rows["x_f"]["difference"] == f"0 of 1 named in our top 1 ({order[0]}); rank " \
+        "correlation -1.00"
+    assert rows["A_lambda"]["verdict"] == "reproduced"  # untouched
+    # no Table 3 in the reference: no rows
+    assert table3_verdicts(_long(paper), replace(PAPER, name="x", table3={})) == []
+
+
+def test_the_tally_counts_the_rows():
+    from gearwalk.verdicts import tally
+
+    rows = [{"verdict": v} for v in ("reproduced", "not", "partly", "reproduced")]
+    assert tally(rows) == {"reproduced": 2, "partly": 1, "not": 1}
+
+
+def test_regime_faults_and_banner():
+    from gearwalk.verdicts import regime_banner, regime_faults
+
+    good = {"torque_limited": 0.006, "releasing": 0.38, "sigma_mean": 0.150}
+    assert regime_faults(good, 0.15) == []
+    held = {"torque_limited": 0.942, "releasing": 0.0074, "sigma_mean": 0.0719}
+    f = regime_faults(held, 0.15)
+    assert f == ["the baseline brakes with the torque at its limit M_sm for 94 % of the braked "
+                 "roll (more than 50 %)", "its anti-skid releases the brake in 0.7 % of the "
+                 "braked roll (less than 2 %)", "it holds a mean slip of 0.072 against its "
+                 "target 0.15"]
+    assert regime_faults({"torque_limited": 0.5, "releasing": 0.02}, 0.15) == []  # the limits
+    assert regime_faults({"x_f": 1.0}) == []  # results before the regime's criteria
+    d = {"baseline": held, "baseline_params": {"sigma_m": 0.15},
+         "optima": {"quiet_gear": _result(criteria=held)},
+         "identification": {"study_model": {"n_targets": 4, "n_met": 3}}, "ensemble": []}
+    b = regime_banner(d)
+    assert b["headline"].startswith("The anti-skid does not regulate on this aircraft")
+    assert b["details"][:3] == f and b["details"][3].startswith("the quiet_gear optimum brakes")
+    assert b["details"][-1].startswith("the identification admitted no calibration")
+    ok = {**d, "baseline": good, "optima": {}, "ensemble": [{"conclusion": "x"}]}
+    assert regime_banner(ok) is None
+    weak = {**ok, "identification": {"study_model": {"n_targets": 4, "n_met": 1}}}
+    assert regime_banner(weak) == {"headline": "The identification behind these results is "
+                                   "weak.", "details": ["the identification met 1 of the 4 "
+                                                        "targets of the paper (fewer than half)"]}
 
 
 # --- the robustness claims, the picks ------------------------------------------------------------

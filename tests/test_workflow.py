@@ -116,7 +116,9 @@ def test_second_run_does_nothing(study):
 def test_model_change_reruns_dependent_stages(study):
     jobs = jobs_after(study, {"model": {"c_tx": 2000.0}})
     assert jobs.get("validation") == 1 and jobs.get("identify") == 1
-    assert "identify_form" not in jobs  # the forms do not depend on the study's model
+    # the forms are fitted on the study's own values (an own aircraft's): they follow them
+    assert jobs.get("identify_form") == len(yaml.safe_load(
+        (ROOT / "config" / "config.yaml").read_text())["identification"]["forms"])
     assert jobs.get("doe_chunk") == 2 and jobs.get("sensitivity") == 1
     assert "doe_sample" not in jobs  # the design does not depend on the baseline
 
@@ -465,7 +467,13 @@ def test_study_your_own_aircraft_end_to_end(tmp_path):
     base = json.loads((res / "validation" / "criteria.json").read_text())
     assert base["parameters"]["M"] == 9500.0 and base["parameters"]["v_0"] == 72.0
     t2 = pd.read_csv(res / "validation" / "table2.csv")
-    assert list(t2["paper_model"]) == [430.0, 0.85, 0.066, 25100.0]
+    assert list(t2["paper_model"]) == [415.0, 0.80, 0.076, 33000.0]
+    # the example's brake is sized for its aircraft: the anti-skid regulates (issue 34: with
+    # the paper's brake the torque sat at its limit for 94 % of the roll, mean slip 0.072)
+    crit = base["criteria"]
+    assert crit["torque_limited"] < 0.5 and crit["releasing"] > 0.1, crit
+    assert abs(crit["sigma_mean"] - base["parameters"]["sigma_m"]) < 0.03
+    assert 0.0 <= opt["criteria"]["torque_limited"] < 0.5
     ranking = pd.read_csv(res / "identification" / "ranking.csv")
     assert list(ranking["form"]) == ["torque_lag"] and ranking["n_targets"].iloc[0] == 4
     text = (res / "report" / "report.html").read_text()
@@ -482,6 +490,87 @@ def test_study_your_own_aircraft_end_to_end(tmp_path):
     assert "quiet_gear (minimises A_lambda): A_lambda" in case
     red = 100.0 * (1.0 - opt["criteria"]["A_lambda"] / base["criteria"]["A_lambda"])
     assert f"{red:.1f} % lower" in case
+    # nothing of the paper's where the drop test has nothing (issue 34): no Table 3 to
+    # compare, no statements (no "0 of 0"), no regime banner (it regulates)
+    assert "0 of 0" not in text and 'id="regime"' not in text
+    assert "has no Table 3: not compared" in text and "· the paper" not in text
+    # the report opens with its tally, and the verdict table follows it
+    tally = re.search(r'<p id="tally"><b>(\d+) reproduced, (\d+) partly, (\d+) not</b>', text)
+    rows = re.findall(r'<td class="v">', text)
+    assert tally and sum(map(int, tally.groups())) == len(rows)
+    assert text.index('id="tally"') < text.index('id="verdict"')
+    # the banner lists the settings that differ from the paper's study, computed
+    import html as _html
+
+    banner = _html.unescape(re.search(r'<div class="banner" id="banner">(.*?)</div>', text,
+                                      re.S).group(1))
+    for key in ("model.M = 9500.0 (the paper's study: 7020.7)", "model.M_sm = 34000.0",
+                "reference_data = 'config/examples/my_reference.yaml'",
+                "identification.forms.both_lags = (removed) (the paper's study: a section)",
+                "doe.n_samples = 40 (the paper's study: 500)"):
+        assert key in banner, (key, banner[:2000])
+    # the identification ran on this aircraft, and the set it writes is that model: adopted
+    # under its own name, it simulates the identification's baseline
+    result = json.loads((res / "identification" / "forms" / "torque_lag" / "result.json")
+                        .read_text())
+    assert result["base"]["M"] == 9500.0 and result["model"]["v_0"] == 72.0
+    import yaml as _yaml
+
+    pset = _yaml.safe_load((res / "identification" / "parameter_set.yaml").read_text())
+    assert pset["values"]["M"]["value"] == 9500.0 and pset["values"]["M_sm"]["value"] == 34000.0
+    assert "drop test (made up)" in pset["description"]
+    resid = pd.read_csv(res / "identification" / "forms" / "torque_lag" / "residuals.csv")
+    fitted_xf = float(resid[(resid["design"] == "baseline") & (resid["quantity"] == "x_f")]
+                      ["ours"].iloc[0])
+    from gearwalk import sets
+    from gearwalk.cli import main
+
+    dest = sets._folder() / "my_aircraft_test_adopted.yaml"
+    try:
+        assert main(["adopt-set", str(res / "identification" / "parameter_set.yaml"),
+                     "--name", "my_aircraft_test_adopted"]) == 0
+        adopted = _yaml.safe_load(dest.read_text())
+        assert adopted["name"] == "my_aircraft_test_adopted"
+        run = gw.simulate(model="my_aircraft_test_adopted")
+        assert run.params["M"] == 9500.0 and run.params["v_0"] == 72.0
+        assert gw.criteria(run)["x_f"] == pytest.approx(fitted_xf, rel=1e-5)  # 6 digits
+        fitted = gw.simulate(result["model"], model=None)  # the identification's model
+        assert gw.criteria(run) == gw.criteria(fitted)  # exactly
+    finally:
+        dest.unlink(missing_ok=True)
+        sets.load.cache_clear()
+
+
+@pytest.mark.xdist_group("own_study")
+def test_an_own_study_with_a_saturated_brake_is_bannered(tmp_path):
+    # the own aircraft with the paper's brake (M_sm 25.1 kN m for 9.8 t): the torque sits at
+    # its limit for the whole roll, and the report must say that its results do not describe
+    # anti-skid braking; only the validation and the report's inputs it needs are built
+    wd = tmp_path / "sat"
+    shutil.copytree(ROOT / "config", wd / "config")
+    ex = wd / "config" / "examples"
+    (ex / "saturated.yaml").write_text("model: {M_sm: 25100.0}\n")
+    cmd = [*SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "-d", str(wd), "--cores", "2",
+           "--configfile", str(wd / "config" / "test.yaml"), str(ex / "my_aircraft.yaml"),
+           str(ex / "my_study.yaml"), str(ex / "saturated.yaml")]
+    i = cmd.index("--configfile")  # the target before --configfile, which takes the rest
+    r = subprocess.run(cmd[:i] + ["results_my_aircraft/validation/criteria.json"] + cmd[i:],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    base = json.loads((wd / "results_my_aircraft" / "validation" / "criteria.json")
+                      .read_text())["criteria"]
+    assert base["torque_limited"] > 0.9 and base["releasing"] < 0.02
+    from gearwalk.verdicts import regime_banner
+
+    banner = regime_banner({"baseline": base, "baseline_params": {"sigma_m": 0.15},
+                            "optima": {}, "identification": {}})
+    assert banner["headline"] == ("The anti-skid does not regulate on this aircraft: results "
+                                  "about gear walk under anti-skid braking do not apply.")
+    r = subprocess.run([sys.executable, "-m", "gearwalk", "simulate", "--params",
+                        str(ex / "my_aircraft.yaml"), "--set", "M_sm=25100"],
+                       capture_output=True, text=True)
+    assert "warning: the anti-skid does not regulate: this run brakes with the torque at its " \
+        "limit M_sm for 9" in r.stderr
 
 
 def _readme_commands():
@@ -507,6 +596,9 @@ NOT_RUN = {
     "python -m gearwalk readme --check": "needs the paper study's results/ (test_readme checks "
                                          "the README's numbers against the committed summary)",
     "python -m gearwalk readme": "writes the repository's README from the paper study's results",
+    "python -m gearwalk simulate --model my_aircraft": "needs the set the walk-through adopts "
+                                                       "(test_study_your_own_aircraft_end_to_end"
+                                                       " simulates the adopted set)",
 }
 
 

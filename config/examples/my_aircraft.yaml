@@ -13,3 +13,9 @@ model:
   k_t: 2.9e+6        # N/m, tyre vertical stiffness
   v_0: 72.0          # m/s, touchdown speed
   sink_speed: 0.8    # m/s
+  # the brake sized for this aircraft: its torque limit scaled with the load on the wheel
+  # (25.1 kN m for the paper's 7.3 t: 9.8 t need about 34 kN m), so that the anti-skid
+  # regulates the slip rather than the brake sitting at its limit for the whole roll (with
+  # the paper's brake it does: python -m gearwalk simulate --params ... --set M_sm=25100
+  # prints torque_limited 0.94)
+  M_sm: 34000.0      # N*m, maximum brake torque

@@ -163,6 +163,18 @@ def _cmd_simulate(args) -> int:
 
     result = simulate(overrides, model=model)
     crit = criteria(result)
+    from .verdicts import regime_faults
+
+    faults = regime_faults(crit, result.params["sigma_m"], "this run")
+    if faults:  # the criteria then describe a brake at its limit, not anti-skid braking
+        print("warning: the anti-skid does not regulate: " + "; ".join(faults), file=sys.stderr)
+    if result.status != "ok":
+        from .config import model_warnings
+
+        named = model_warnings(result.params, prefix="")
+        print(f"warning: the run ended with status {result.status!r}"
+              + (f"; the implausible values that may cause it: {'; '.join(named)}" if named
+                 else ""), file=sys.stderr)
     if args.json:
         print(json.dumps(crit, indent=2))
     else:
@@ -283,8 +295,6 @@ def _cmd_sets(args) -> int:
 
 
 def _cmd_adopt(args) -> int:
-    import shutil
-
     from . import sets
 
     ps = sets.read(args.path)  # checked: known parameters, allowed values, every source
@@ -306,7 +316,8 @@ def _cmd_adopt(args) -> int:
                        "allowed: another name, or --force to replace it")
     if not os.access(dest.parent, os.W_OK):
         raise CliError(f"cannot write {dest} (permission denied): adopt in a source checkout")
-    shutil.copyfile(args.path, dest)
+    # under the name it is adopted as (the file's own name: field says so too)
+    sets.ParameterSet(name, ps.description, ps.base, ps.own, ps.sources).write(dest)
     sets.load.cache_clear()
     print(f"adopted {args.path} as parameter set {name!r} ({dest}); review and commit it")
     return 0

@@ -28,6 +28,19 @@ STFT amplitudes
     ``t_lambda_max`` ("the rest maximum amplitude following the first peak").
 ``A_lambda_hf`` [rad], ``A_Mb_hf`` [N*m]
     Largest amplitude over all frames at bins ``>= f_high`` (10 Hz).
+
+The braking regime (not the paper's: whether the anti-skid regulates at all, without which
+the criteria above describe a brake held at its limit, not gear walk under anti-skid):
+
+``torque_limited`` [-]
+    Share of the braked roll's controller periods with the brake torque at its limit,
+    ``M_b >= 0.995 M_sm`` (Eq. 12's saturation).
+``releasing`` [-]
+    Share of the braked roll's periods in which the brake torque falls (by more than 1e-6
+    of ``M_sm``): the anti-skid releasing the brake.
+``sigma_mean`` [-]
+    Mean slip after the onset window (``sigma_window`` after ``t_brake``) to the stop: the
+    slip the loop holds, against its target ``sigma_m``.
 """
 
 from __future__ import annotations
@@ -43,13 +56,17 @@ __all__ = ["CRITERIA", "CRITERIA_UNITS", "criteria", "criteria_from_series", "st
            "DEFAULT_SETTINGS"]
 
 CRITERIA = ("x_f", "sigma_max", "lambda_max", "M_b_max", "A_lambda", "A_lambda_hf",
-            "A_Mb_hf", "A_lambda_max", "A_Mb_max", "t_lambda_max", "t_stop")
+            "A_Mb_hf", "A_lambda_max", "A_Mb_max", "t_lambda_max", "t_stop",
+            "torque_limited", "releasing", "sigma_mean")
 CRITERIA_UNITS = {"x_f": "m", "sigma_max": "-", "lambda_max": "rad", "M_b_max": "N*m",
                   "A_lambda": "rad", "A_lambda_hf": "rad", "A_Mb_hf": "N*m",
                   "A_lambda_max": "rad", "A_Mb_max": "N*m", "t_lambda_max": "s",
-                  "t_stop": "s"}
+                  "t_stop": "s", "torque_limited": "-", "releasing": "-", "sigma_mean": "-"}
 N_CRIT = len(CRITERIA)
-C_XF, C_SIGMA, C_LAM, C_MB, C_AL, C_ALHF, C_AMBHF, C_ALMAX, C_AMBMAX, C_TLAM, C_TSTOP = range(N_CRIT)
+(C_XF, C_SIGMA, C_LAM, C_MB, C_AL, C_ALHF, C_AMBHF, C_ALMAX, C_AMBMAX, C_TLAM, C_TSTOP,
+ C_TLIM, C_REL, C_SMEAN) = range(N_CRIT)
+# the brake torque counts as at its limit from this share of M_sm on
+TORQUE_LIMIT_SHARE = 0.995
 
 DEFAULT_SETTINGS = {"window": 512, "overlap": 256, "f_low": 2.0, "f_high": 10.0,
                     "sigma_window": 2.0}
@@ -157,8 +174,9 @@ def _stft_pair(x, y, k0, n, nwin, hop, amp_x, amp_y):
 
 
 @njit
-def criteria_kernel(t, x_f, lam, sigma, M_b, n, k_brake, dt_ctrl, settings, out):
-    """Compute every criterion from recorded series (indices ``< n``) into ``out``."""
+def criteria_kernel(t, x_f, lam, sigma, M_b, n, k_brake, dt_ctrl, settings, M_sm, out):
+    """Compute every criterion from recorded series (indices ``< n``) into ``out``
+    (``M_sm``: the brake's torque limit, NaN when unknown)."""
     nwin = int(settings[0])
     hop = nwin - int(settings[1])
     f_low = settings[2]
@@ -189,6 +207,20 @@ def criteria_kernel(t, x_f, lam, sigma, M_b, n, k_brake, dt_ctrl, settings, out)
     out[C_TLAM] = tl
     out[C_SIGMA] = smax
     out[C_MB] = mbmax
+    # the braking regime: torque at its limit, torque falling, slip held after the onset
+    n_lim = 0
+    n_rel = 0
+    for k in range(k_brake, n):
+        if M_b[k] >= TORQUE_LIMIT_SHARE * M_sm:
+            n_lim += 1
+        if k > k_brake and M_b[k] < M_b[k - 1] - 1.0e-6 * M_sm:
+            n_rel += 1
+    out[C_TLIM] = n_lim / (n - k_brake) if math.isfinite(M_sm) else np.nan
+    out[C_REL] = n_rel / max(n - k_brake - 1, 1) if math.isfinite(M_sm) else np.nan
+    s_sum = 0.0
+    for k in range(k_sig_end + 1, n):
+        s_sum += sigma[k]
+    out[C_SMEAN] = s_sum / (n - k_sig_end - 1) if n > k_sig_end + 1 else np.nan
 
     nfr_max = max((n - k_brake - nwin) // hop + 1, 0)
     nb = nwin // 2 + 1
@@ -262,7 +294,7 @@ def stft_amplitude(signal, fs=1000.0, window=512, overlap=256, t0=0.0):
 
 
 def criteria_from_series(t, x_f, lam, sigma, M_b, k_brake: int, dt_ctrl: float,
-                         settings: dict | None = None) -> dict:
+                         settings: dict | None = None, M_sm: float = float("nan")) -> dict:
     """Every criterion from recorded series (one sample per controller period).
 
     Parameters
@@ -276,6 +308,8 @@ def criteria_from_series(t, x_f, lam, sigma, M_b, k_brake: int, dt_ctrl: float,
         Sampling period [s].
     settings : dict, optional
         As for :func:`criteria`.
+    M_sm : float
+        The brake's torque limit [N*m] (NaN: ``torque_limited`` and ``releasing`` are NaN).
 
     Returns
     -------
@@ -285,7 +319,7 @@ def criteria_from_series(t, x_f, lam, sigma, M_b, k_brake: int, dt_ctrl: float,
     cols = [np.ascontiguousarray(a, dtype=float) for a in (t, x_f, lam, sigma, M_b)]
     out = np.empty(N_CRIT)
     criteria_kernel(*cols, cols[0].size, int(k_brake), float(dt_ctrl), settings_vector(settings),
-                    out)
+                    float(M_sm), out)
     return {name: float(out[i]) for i, name in enumerate(CRITERIA)}
 
 

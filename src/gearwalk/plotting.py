@@ -234,8 +234,9 @@ def fig6(df, path, t_brake=1.0, settings=None):
     _save(fig, path)
 
 
-def pareto_of_effects(res, path, confidence: float = 0.95):
-    """Pareto-of-effects bars per response (ours with bootstrap CIs, the paper's as dots).
+def pareto_of_effects(res, path, confidence: float = 0.95, reference=None):
+    """Pareto-of-effects bars per response (ours with bootstrap CIs, the reference's as
+    dots where it has a Table 3).
 
     Parameters
     ----------
@@ -243,10 +244,15 @@ def pareto_of_effects(res, path, confidence: float = 0.95):
         From :func:`gearwalk.sensitivity.contributions`.
     path : path-like
         PNG to write.
+    confidence : float
+        Of the intervals drawn.
+    reference : Reference, optional
+        Whose Table 3 is drawn beside (default the paper's; none without its ``table3``).
     """
-    from .paper import table3
+    from .paper import PAPER
 
-    paper = table3()
+    reference = reference or PAPER
+    paper = reference.table3_frame() if reference.table3 else pd.DataFrame()
     cols = list(res.table.columns)
     fig, axes = plt.subplots(2, 3, figsize=(14, 8))
     for ax, col in zip(axes.flat, cols):
@@ -258,7 +264,8 @@ def pareto_of_effects(res, path, confidence: float = 0.95):
                 label=f"this model ({100 * confidence:g} % CI)" if col == cols[0] else None)
         if col in paper.columns:
             pv = paper.reindex(order.index)[col]
-            ax.plot(pv.values, y, "o", color="tab:red", label="paper" if col == cols[0] else None)
+            ax.plot(pv.values, y, "o", color="tab:red",
+                    label=reference.name if col == cols[0] else None)
         ax.set_yticks(y, order.index)
         ax.set_xlabel("contribution [%]")
         fit = res.fits.set_index("response")

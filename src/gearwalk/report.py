@@ -25,49 +25,15 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .formatting import fmt
 from .identification.scoring import GROUP_LIMITS
 from .paper import PAPER, Reference
+from .verdicts import RULES, TOL, regime_banner, robustness_claims, tally, verdicts
 
 __all__ = ["build_report", "verdicts", "fmt", "config_differences", "spread_pick"]
 
 PACKAGES = ("gearwalk", "numpy", "scipy", "pandas", "pyarrow", "numba", "pymoo", "SALib",
             "matplotlib", "jinja2", "snakemake")
-
-# tolerances of the verdicts
-TOL = {"table2": (5.0, 10.0), "improvement_pp": (5.0, 15.0), "range_pct": (10.0, 20.0),
-       "ratio": (0.05, 0.10)}
-
-# the paper's study settings (the banner lists a config's departures from them)
-PAPER_SETTINGS = {"doe.n_samples": 500, "nsga2.pop_size": 80, "nsga2.generations": 200,
-                  "model.runway": "dry", "model.v_0": 77.0, "model.sink_speed": 0.5,
-                  "optimisation.cases": ["feedback", "feedforward", "structure_feedback"],
-                  "reference_data": None}
-
-
-def fmt(v, digits: int = 4) -> str:
-    """A readable number: thousands separated, ``digits`` significant, no exponent for
-    the magnitudes of this study (exponent below 1e-4 only)."""
-    if v is None or (isinstance(v, float) and not math.isfinite(v)):
-        return "–"
-    if isinstance(v, (bool, np.bool_)):
-        return "yes" if v else "no"
-    if not isinstance(v, (int, float, np.integer, np.floating)):
-        return html.escape(str(v))
-    if isinstance(v, (int, np.integer)):
-        return f"{int(v):,}".replace(",", "\u202f")
-    v = float(v)
-    a = abs(v)
-    if a == 0:
-        return "0"
-    if a >= 1000:
-        return f"{v:,.0f}".replace(",", "\u202f")
-    if a < 1e-4:  # 5.3e-05 as 5.3×10⁻⁵
-        m, e = f"{v:.1e}".split("e")
-        sup = str.maketrans("-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u2074\u2075\u2076\u2077\u2078\u2079")
-        return f"{m}\u00d710{str(int(e)).translate(sup)}"
-    dec = max(0, digits - 1 - int(math.floor(math.log10(a))))
-    return f"{v:.{dec}f}"
-
 
 def _img(path) -> str:
     """An embedded PNG, shown at half its pixel width (the figures are 200 dpi)."""
@@ -154,16 +120,46 @@ def _get(config: dict, dotted: str):
     return node
 
 
-def config_differences(config: dict) -> list[str]:
-    """How the config departs from the paper's study (sizes, operating point, cases)."""
+# keys whose difference is no departure from the paper's study (where the results go)
+NOT_SETTINGS = ("results_dir",)
+
+
+def _diff(ours, theirs, prefix: str, out: list) -> None:
+    """Append ``key = ours (the paper's study: theirs)`` for every difference of two nested
+    configs; a section one has and the other has not is one line."""
+    if isinstance(ours, dict) and isinstance(theirs, dict):
+        for k in sorted(set(ours) | set(theirs), key=str):
+            key = f"{prefix}.{k}" if prefix else str(k)
+            if key.split(".")[0] in NOT_SETTINGS:
+                continue
+            if k not in ours:
+                out.append(f"{key} = (removed) (the paper's study: "
+                           f"{'a section' if isinstance(theirs[k], dict) else repr(theirs[k])})")
+            elif k not in theirs:
+                out.append(f"{key} = {ours[k]!r} (the paper's study: none)")
+            else:
+                _diff(ours[k], theirs[k], key, out)
+    elif ours != theirs:
+        out.append(f"{prefix} = {ours!r} (the paper's study: {theirs!r})")
+
+
+def config_differences(config: dict, paper_config: dict | None) -> list[str]:
+    """Every key of the resolved ``config`` that differs from the paper's study config
+    (``config/config.yaml`` with the schema's defaults), as ``key = ours (the paper's
+    study: theirs)``: the model compared parameter by parameter after its preset is
+    resolved, a removed case or form as one line. Empty without ``paper_config``."""
+    if not paper_config:
+        return []
+    from .config import study_model, without_removed
+
+    ours, theirs = without_removed(config), without_removed(paper_config)
     out = []
-    for key, paper in PAPER_SETTINGS.items():
-        v = _get(config, key)
-        if key == "optimisation.cases":
-            v = sorted(v or [])
-        if v != paper and not (isinstance(v, float) and isinstance(paper, float)
-                               and abs(v - paper) < 1e-12):
-            out.append(f"{key} = {v!r} (the paper's study: {paper!r})")
+    mo, mt = study_model(ours.get("model")), study_model(theirs.get("model"))
+    for k in sorted(set(mo) | set(mt)):
+        if mo.get(k) != mt.get(k):
+            out.append(f"model.{k} = {mo.get(k)!r} (the paper's study: {mt.get(k)!r})")
+    _diff({k: v for k, v in ours.items() if k != "model"},
+          {k: v for k, v in theirs.items() if k != "model"}, "", out)
     return out
 
 
@@ -178,193 +174,6 @@ def spread_pick(front: pd.DataFrame, n: int = 9) -> pd.DataFrame:
         order = (f["x_f"] - t).abs().sort_values().index
         idx.append(next(i for i in order if i not in idx))
     return f.loc[sorted(idx)]
-
-
-def _verdict(err, tol) -> str:
-    if err is None or not np.isfinite(err):
-        return "not"
-    return "reproduced" if abs(err) <= tol[0] else ("partly" if abs(err) <= tol[1] else "not")
-
-
-def verdicts(d: dict, reference: Reference = PAPER) -> list[dict]:
-    """One row per published result: ``item paper ours difference verdict note``.
-
-    Tolerances (:data:`TOL`): Table 2 within 5 % (partly: 10 %); improvements within 5
-    percentage points (partly: 15); ranges' ends within 10 % (partly: 20 %); the
-    Table 7 trend ratio within 0.05 (partly: 0.10); Table 3's top five: all five shared
-    (partly: three or four); the robustness claims as stated (yes/no).
-    """
-    rows = []
-    t2 = d["table2"]
-    for _, r in t2.iterrows():
-        e = float(r["error_vs_paper_model_pct"])
-        rows.append({"group": "Table 2 (validation)", "item": r["quantity"],
-                     "paper": r["paper_model"], "ours": r["this_model"],
-                     "difference": f"{e:+.1f} %", "verdict": _verdict(e, TOL["table2"]),
-                     "note": "baseline model against the paper's model" if reference.is_paper
-                     else f"baseline model against {reference.name}"})
-    rows.extend(group_verdicts(d))
-    s = d["sensitivity"]
-    if s.get("paper_top5"):
-        n = len(s["top5_overlap"])
-        rows.append({"group": "Table 3 (sensitivity)", "item": "five most influential parameters",
-                     "paper": ", ".join(s["paper_top5"]), "ours": ", ".join(s["our_top5"]),
-                     "difference": f"{n} of 5 shared; rank correlation "
-                                   f"{s['spearman_average']:.2f}",
-                     "verdict": "reproduced" if n == 5 else ("partly" if n >= 3 else "not"),
-                     "note": "average contribution column"})
-    for case, o in d["optima"].items():
-        p = reference.optima.get(case)
-        if not p:
-            continue
-        diff = o.improvement - p["improvement"]
-        rows.append({"group": f"Table {p.get('table', '')} (optimisation)",
-                     "item": f"{case}: lambda_max reduction [%]", "paper": p["improvement"],
-                     "ours": o.improvement, "difference": f"{diff:+.1f} pp",
-                     "verdict": _verdict(diff, TOL["improvement_pp"]),
-                     "note": f"our optimiser (multi-start pattern search, Nelder-Mead): K_I "
-                             f"= {o.variables.get('K_I', float('nan')):.0f}"
-                             f", x_f {o.criteria['x_f']:.1f} m (paper {p['x_f']} m)"})
-        for variant, r in (d.get("paper_optima", {}).get(case, {}).get("variants") or {}).items():
-            diff = r["lambda_improvement_pct"] - p["improvement"]
-            v = r["variables"]
-            rows.append({"group": f"Table {p.get('table', '')} (optimisation)",
-                         "item": f"{case} with the paper's optimiser ({variant.replace('_', ' ')})",
-                         "paper": p["improvement"], "ours": r["lambda_improvement_pct"],
-                         "difference": f"{diff:+.1f} pp",
-                         "verdict": _verdict(diff, TOL["improvement_pp"]),
-                         "note": "MATLAB's patternsearch then fminsearch, emulated, from the "
-                                 "baseline: " + ", ".join(f"{k} {fmt(x)}" for k, x in v.items())
-                                 + f"; x_f {r['criteria']['x_f']:.1f} m"})
-    eff = {c["conclusion"]: c for c in d["ensemble"]}
-    for key, c in eff.items():
-        if "design: lambda_max reduction" in key:
-            diff = float(str(c["values"]).split("; ")[0]) - c["paper"]
-            rows.append({"group": "Tables 4-6 (the paper's designs on our model)", "item": key,
-                         "paper": c["paper"], "ours": f"{c['min']:.1f}-{c['max']:.1f}",
-                         "difference": f"{diff:+.1f} pp (best calibration)",
-                         "verdict": _verdict(diff, TOL["improvement_pp"]),
-                         "note": f"range over {c['n_members']} admissible calibrations"})
-    front = d["front"]
-    if reference.table7 and len(front):
-        t7 = np.array(reference.table7, dtype=float)
-        for q, col, unit in (("lambda_max", 4, "rad"), ("x_f", 5, "m")):
-            lo, hi = float(front[q].min()), float(front[q].max())
-            plo, phi = float(t7[:, col].min()), float(t7[:, col].max())
-            err = 100 * max(abs(lo / plo - 1), abs(hi / phi - 1))
-            rows.append({"group": "Table 7 (Pareto set)", "item": f"range of {q} [{unit}]",
-                         "paper": f"{fmt(plo)}-{fmt(phi)}", "ours": f"{fmt(lo)}-{fmt(hi)}",
-                         "difference": f"ends within {err:.0f} %",
-                         "verdict": _verdict(err, TOL["range_pct"]),
-                         "note": f"{len(front)} members (paper {len(t7)})" if reference.is_paper
-                         else f"{len(front)} members ({reference.name}: {len(t7)})"})
-        sm = d["identification"]["study_model"]
-        if np.isfinite(sm.get("ratio", np.nan)):
-            pr = t7[np.argmin(t7[:, 3]), 4] / t7[np.argmax(t7[:, 3]), 4]
-            diff = sm["ratio"] - pr
-            rows.append({"group": "Table 7 (Pareto set)",
-                         "item": "trend: lambda_max(b = 17) / lambda_max(b = 675)",
-                         "paper": pr, "ours": sm["ratio"], "difference": f"{diff:+.3f}",
-                         "verdict": _verdict(diff, TOL["ratio"]),
-                         "note": ("the paper's nine designs" if reference.is_paper else
-                                  f"the {len(t7)} designs of {reference.name}")
-                         + f" on our model; rank correlation {sm['spearman']:.2f}"})
-    for claim in d["robustness_claims"]:  # the paper's claims, whatever the reference
-        rows.append({"group": "Section 5.1.5 (robustness)" if reference.is_paper else
-                     "the paper's Section 5.1.5 (robustness)", "item": claim["claim"],
-                     "paper": "yes" if reference.is_paper else "claimed by the paper",
-                     "ours": "yes" if claim["holds"] else "no",
-                     "difference": claim["evidence"],
-                     "verdict": "reproduced" if claim["holds"] else "not", "note": ""})
-    return rows
-
-
-def group_verdicts(d: dict) -> list[dict]:
-    """The study model against each group of the paper's evidence (identification)."""
-    g = (d["identification"].get("study_model") or {}).get("groups") or {}
-    if not g:
-        return []
-    A, B, C, D = (g.get(k, {}) for k in "ABCD")
-    form = d["identification"].get("best_form", "")
-    n = A.get("n_targets")
-    trend = " and the Table 7 trend" if np.isfinite(A.get("ratio", np.nan)) else ""
-    rows = [{"group": "Identification (the study model)", "item": f"A: the {n} targets{trend}",
-             "paper": f"{n} of {n}", "ours": f"{A.get('n_met')} of {n}",
-             "difference": f"worst {A.get('worst')}",
-             "verdict": "reproduced" if A.get("meets") else "not",
-             "note": f"form {form}; J {fmt(A.get('J_all'))}"}]
-    if B:
-        rows.append({"group": "Identification (the study model)",
-                     "item": "B: the statements of Sections 3.3 and 5.1.4, the designs "
-                             "feasible", "paper": f"{B['n']} of {B['n']}; "
-                     f"{B['n_designs']} of {B['n_designs']}",
-                     "ours": f"{B['n_met']} of {B['n']}; {B['designs_feasible']} of "
-                             f"{B['n_designs']}", "difference": f"worst {B['worst']}",
-                     "verdict": "reproduced" if B.get("meets") else (
-                         "partly" if B["n_met"] >= 0.8 * B["n"] else "not"),
-                     "note": f"met: at least "
-                             f"{B.get('need_statements', GROUP_LIMITS['b_statements'])} "
-                             f"statements and {B.get('need_designs', GROUP_LIMITS['b_designs'])}"
-                             " designs"})
-    if C.get("spearman"):
-        rho = C["spearman"]
-        c_lim = C.get("limit", GROUP_LIMITS["c_spearman"])
-        rows.append({"group": "Identification (the study model)",
-                     "item": "C: Table 3 from a reduced LHS, per-column rank correlation",
-                     "paper": "1.0 each", "ours": ", ".join(f"{k} {v:+.2f}" for k, v in
-                                                           rho.items()),
-                     "difference": f"the gains' share of lambda_max {C['gains_lambda']:.1f} % "
-                                   "(paper 32.4 %)",
-                     "verdict": "reproduced" if C.get("meets") else (
-                         "partly" if sum(v >= c_lim for v in rho.values()) >= 3 else "not"),
-                     "note": f"{C.get('n')} samples; met: every column at least {c_lim:g}"})
-    if D.get("checks"):
-        n = sum(c["met"] for c in D["checks"])
-        rows.append({"group": "Identification (the study model)",
-                     "item": "D: Fig. 6's frequencies of the baseline",
-                     "paper": "torque 4 Hz, then 6/11 Hz; gear walk 4 Hz, falling",
-                     "ours": "; ".join(f"{w['window']}: torque {w['torque_hz']:g} Hz, gear "
-                                       f"walk {w['gear_walk_hz']:g} Hz"
-                                       for w in D.get("windows", []) if not w.get("ended")),
-                     "difference": f"{n} of {len(D['checks'])} statements",
-                     "verdict": "reproduced" if D.get("meets") else (
-                         "partly" if n >= len(D["checks"]) - 1 else "not"),
-                     "note": f"within {D.get('limit_hz', GROUP_LIMITS['d_hz']):g} Hz"})
-    return rows
-
-
-def robustness_claims(grid: pd.DataFrame, design: str) -> list[dict]:
-    """The claims of Section 5.1.5, checked on the robustness grid for ``design``."""
-    g = grid[grid["design"] == design]
-    out = []
-    base_sink = g["sink_speed"].min()
-    by_rw = g[g["sink_speed"] == base_sink].set_index("runway")
-    order = [r for r in ("dry", "wet", "icy") if r in by_rw.index]
-    if len(order) >= 2:
-        xf = [float(by_rw.loc[r, "x_f"]) for r in order]
-        lam = [float(by_rw.loc[r, "lambda_max"]) for r in order]
-        out.append({"claim": "lower friction, longer taxiing distance (Fig. 9a)",
-                    "holds": all(a < b for a, b in zip(xf, xf[1:])),
-                    "evidence": ", ".join(f"{r} {v:.0f} m" for r, v in zip(order, xf))})
-        out.append({"claim": "lower friction, gentler gear walk (Fig. 9c)",
-                    "holds": all(a > b for a, b in zip(lam, lam[1:])),
-                    "evidence": ", ".join(f"{r} {v:.4f} rad" for r, v in zip(order, lam))})
-    dry = g[g["runway"] == (order[0] if order else "dry")].sort_values("sink_speed")
-    if len(dry) >= 2:
-        lam = dry["lambda_max"].to_numpy()
-        ts = dry["t_stop"].to_numpy()
-        speeds = ", ".join(f"{v:g}" for v in dry["sink_speed"])
-        out.append({"claim": "larger sink speed, peak gear walk a little larger (Fig. 10a)",
-                    "holds": bool(np.all(np.diff(lam) > 0) and lam[-1] / lam[0] < 1.2),
-                    "evidence": f"at {speeds} m/s: "
-                                + ", ".join(f"{v:.4f}" for v in lam) + " rad"})
-        out.append({"claim": "larger sink speed, braking time slightly shorter (Fig. 10)",
-                    "holds": bool(np.all(np.diff(ts) <= 0)),
-                    "evidence": f"at {speeds} m/s: " + ", ".join(f"{v:.2f}" for v in ts) + " s"})
-    out.append({"claim": "stable on every runway and sink speed (all runs stop normally)",
-                "holds": bool((grid["status"] == "ok").all()),
-                "evidence": f"{int((grid['status'] == 'ok').sum())} of {len(grid)} runs ok"})
-    return out
 
 
 def _load(inp: dict) -> dict:
@@ -419,23 +228,29 @@ def _no_hysteresis_note(ranking: pd.DataFrame) -> str:
             "targets met.")
 
 
-def differences(d: dict, reference: Reference = PAPER) -> list[str]:
-    """Plain statements of where our results differ from the reference, with numbers."""
+def differences(d: dict, reference: Reference = PAPER) -> list[dict]:
+    """Plain statements of where our results differ from the reference, with numbers:
+    ``[{"id", "text"}]``, each id one a verdict row's ``why`` links to
+    (:mod:`gearwalk.verdicts`)."""
     out = []
+
+    def say(pid, text):
+        out.append({"id": pid, "text": text})
+
     sm = d["identification"]["study_model"]
     best = d["ranking"].iloc[0]
     trend = (f"; the Table 7 trend ratio is {fmt(sm['ratio'])} and the rank correlation of "
              f"the {len(reference.table7)} lambda_max {sm['spearman']:.2f}"
              if len(reference.table7) >= 2 and np.isfinite(sm.get("ratio", np.nan)) else "")
-    out.append(f"Identification: the study's model (form {best['form']}) meets {sm['n_met']} "
+    say("diff-identification", f"Identification: the study's model (form {best['form']}) meets {sm['n_met']} "
                f"of {sm['n_targets']} targets of {reference.name} (worst {sm['worst']})"
                f"{trend}. Its fitted values: {best['values']}"
                + (f" ({best['at_bound']} on a bound)." if isinstance(best["at_bound"], str)
                   and best["at_bound"] else "."))
     g = sm.get("groups") or {}
     B, C, D = g.get("B") or {}, g.get("C") or {}, g.get("D") or {}
-    if B:
-        out.append(f"The paper's statements on amplitudes and feasibility (Sections 3.3, "
+    if B and B.get("n"):
+        say("diff-B", f"The paper's statements on amplitudes and feasibility (Sections 3.3, "
                    f"5.1.4; group B): {B['n_met']} of {B['n']} hold, and {B['designs_feasible']}"
                    f" of the {B['n_designs']} published designs are feasible under the "
                    f"paper's constraints against our baseline (worst: {B['worst']}; the "
@@ -444,7 +259,7 @@ def differences(d: dict, reference: Reference = PAPER) -> list[str]:
                    + _no_hysteresis_note(d["ranking"]))
     if C.get("spearman"):
         worst = min(C["spearman"], key=C["spearman"].get)
-        out.append(f"Table 3 on the study model (group C, {C['n']} LHS samples): the gains "
+        say("diff-C", f"Table 3 on the study model (group C, {C['n']} LHS samples): the gains "
                    f"take {C['gains_lambda']:.1f} % of lambda_max's contributions (the paper: "
                    f"32.4 %); the weakest column is {worst} (rank correlation "
                    f"{C['spearman'][worst]:+.2f}). The onset's lambda_max is set by the brake "
@@ -456,7 +271,7 @@ def differences(d: dict, reference: Reference = PAPER) -> list[str]:
         first = fitted.iloc[0] if len(fitted) else trade.iloc[0]
         last = trade.sort_values("value").iloc[0]
         par = first["parameter"]
-        out.append(f"The trade-off between the targets and Table 3 (the study form with {par} "
+        say("diff-tradeoff", f"The trade-off between the targets and Table 3 (the study form with {par} "
                    f"fixed and the rest refitted): from the fitted {par} = "
                    f"{fmt(first['value'])} down to {fmt(last['value'])}, the targets' J grows "
                    f"from {fmt(first['J_A'])} to "
@@ -471,13 +286,13 @@ def differences(d: dict, reference: Reference = PAPER) -> list[str]:
         missed = [c["statement"] for c in D["checks"] if not c["met"]]
         freqs = "; ".join(f"{w['window']}: torque {w['torque_hz']:g} Hz, gear walk "
                           f"{w['gear_walk_hz']:g} Hz" for w in D["windows"] if not w.get("ended"))
-        out.append(f"Fig. 6 (group D): {freqs} (the paper: torque 4 Hz, then 6 and 11 Hz; gear "
+        say("diff-D", f"Fig. 6 (group D): {freqs} (the paper: torque 4 Hz, then 6 and 11 Hz; gear "
                    "walk 4, 8, 12 Hz, falling with time)"
                    + (f"; missed: {'; '.join(missed)}." if missed else "."))
     base = d["baseline"]
     if reference.references:
         r = reference.references
-        out.append(f"STFT references of our baseline: A_lambda_max0 = {base['A_lambda_max']:.4f} "
+        say("diff-references", f"STFT references of our baseline: A_lambda_max0 = {base['A_lambda_max']:.4f} "
                    f"rad ({reference.name}: {r.get('A_lambda_max0')}), A_Mb_max0 = "
                    f"{base['A_Mb_max']:.0f} N m ({reference.name}: {r.get('A_Mb_max0')}).")
     s = d["sensitivity"]
@@ -491,7 +306,7 @@ def differences(d: dict, reference: Reference = PAPER) -> list[str]:
                                        if top == "k_lambda" else ")."))
     shared = (f" ({len(s['top5_overlap'])} shared with {reference.name}'s; rank correlation of "
               f"the average column {s['spearman_average']:.2f})" if s.get("paper_top5") else "")
-    out.append(f"Table 3: our five most influential parameters are {', '.join(s['our_top5'])}"
+    say("diff-table3", f"Table 3: our five most influential parameters are {', '.join(s['our_top5'])}"
                f"{shared}." + governed)
     K_I0 = d["baseline_params"].get("K_I")
     for case, o in d["optima"].items():
@@ -506,19 +321,32 @@ def differences(d: dict, reference: Reference = PAPER) -> list[str]:
                           "identified model.")
             else:
                 action = f": the optimum cuts K_I to {100 * K_I / K_I0:.0f} % of the baseline's."
-            out.append(f"{case}: lambda_max reduced by {o.improvement:.1f} % ({reference.name} "
+            say(f"diff-case-{case}", f"{case}: lambda_max reduced by {o.improvement:.1f} % ({reference.name} "
                        f"{p['improvement']} %), x_f {o.criteria['x_f']:.1f} m ({p['x_f']} m), "
                        f"K_I {o.variables.get('K_I', float('nan')):.0f} "
                        f"({p['variables'].get('K_I')}; baseline {K_I0:g})" + action)
     front = d["front"]
     if len(front):
         theirs = f" ({reference.name}: {len(reference.table7)})" if reference.table7 else ""
-        out.append(f"Pareto front: {len(front)} solutions{theirs}, x_f "
+        say("diff-front", f"Pareto front: {len(front)} solutions{theirs}, x_f "
                    f"{front['x_f'].min():.1f}-{front['x_f'].max():.1f} m, lambda_max "
                    f"{front['lambda_max'].min():.4f}-{front['lambda_max'].max():.4f} rad.")
-    for c in d["robustness_claims"]:
-        if not c["holds"]:
-            out.append(f"Robustness: '{c['claim']}' does not hold here ({c['evidence']}).")
+    claims = d["robustness_claims"]
+    if claims:
+        held = [c for c in claims if c["holds"]]
+        failed = [c for c in claims if not c["holds"]]
+        say("diff-robustness", f"Robustness (Section 5.1.5, the {d.get('robustness_design')} "
+            f"design on every runway and sink speed): {len(held)} of {len(claims)} claims hold"
+            + ("" if not failed else "; not: " + "; ".join(
+                f"'{c['claim']}' ({c['evidence']})" for c in failed)) + ".")
+    designs = [c for c in d["ensemble"] if "design: lambda_max reduction" in c["conclusion"]]
+    if designs:
+        say("diff-designs", "The paper's own designs on our model (each admissible "
+            "calibration of the identification; the best first): " + "; ".join(
+                f"{c['conclusion'].split(' design')[0]}: {c['min']:.1f}-{c['max']:.1f} % "
+                f"({reference.name} {c['paper']:.2f} %)" for c in designs)
+            + ". A published design is judged by the calibration closest to it, so that an "
+              "unpublished part of the model we had to identify does not count against it.")
     return out
 
 
@@ -759,7 +587,8 @@ def _residuals_shown(res: pd.DataFrame) -> pd.DataFrame:
 
 
 def build_report(inp: dict, out_path, config: dict, root=".",
-                 reference: Reference = PAPER, summary_path=None) -> None:
+                 reference: Reference = PAPER, summary_path=None,
+                 paper_config: dict | None = None) -> None:
     """Write the self-contained HTML report.
 
     Parameters
@@ -771,6 +600,9 @@ def build_report(inp: dict, out_path, config: dict, root=".",
         HTML file to write.
     config : dict
         The study configuration (shown, hashed, compared with the paper's settings).
+    paper_config : dict, optional
+        The paper's study configuration (``config/config.yaml`` with the schema's defaults):
+        every key the study's differs in is listed in the report's banner.
     root : path-like
         Project root, for the git revision.
     reference : Reference
@@ -825,6 +657,7 @@ def build_report(inp: dict, out_path, config: dict, root=".",
             "every calibration against its own baseline.</p><p id=\"uncertain-pick\">"
             + html.escape(" ".join(text)) + "</p><div class=\"wrap\">"
             ) + table(d["uncertain_price"]) + jinja2.utils.markupsafe.Markup("</div>")
+    rows, paras = verdicts(d, reference), differences(d, reference)
     t2 = d["table2"]
     if not reference.is_paper:  # the columns say whose numbers they are
         t2 = t2.rename(columns={"paper_model": reference.name,
@@ -835,9 +668,10 @@ def build_report(inp: dict, out_path, config: dict, root=".",
         table2=t2, own_cases=case_summaries(d["optima"], d["baseline"]),
         results_dir=str(config.get("results_dir", "results")).rstrip("/"),
         uncertain_html=uncertain_html,
-        reference=reference, banner=config_differences(config),
-        warnings=plausibility_warnings(config), verdicts=verdicts(d, reference),
-        tol=TOL, d=d, figs=figs, differences=differences(d, reference), prov=prov,
+        reference=reference, banner=config_differences(config, paper_config),
+        warnings=plausibility_warnings(config), verdicts=rows, counts=tally(rows),
+        rules=RULES, regime=regime_banner(d, reference), why_ids={x["id"] for x in paras},
+        tol=TOL, d=d, figs=figs, differences=paras, prov=prov,
         ranking=ranking, descriptions=d["ranking"][["form", "description", "values"]],
         ranking_groups=d["ranking"][[c for c in RANKING_WORDS if c in d["ranking"].columns]]
         .rename(columns=RANKING_WORDS),

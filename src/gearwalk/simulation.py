@@ -86,7 +86,7 @@ L_T, L_XF, L_LAM, L_SIG, L_MB = range(N_LEAN)
 I_V0, I_SINK, I_TB, I_VSTOP, I_TMAX, I_DTC = (INDEX[k] for k in (
     "v_0", "sink_speed", "t_brake", "v_stop", "t_max", "dt_ctrl"))
 I_CSTART, I_SENSOR = INDEX["controller_start"], INDEX["slip_sensor"]
-I_SMAX, I_L2 = INDEX["stroke_max"], INDEX["l2"]
+I_SMAX, I_L2, I_MSM = INDEX["stroke_max"], INDEX["l2"], INDEX["M_sm"]
 
 
 @intrinsic
@@ -277,7 +277,7 @@ def _batch(P, settings, buffers, crit, status, steps, run_time):
         steps[i] = ns
         criteria_kernel(rec[:, L_T], rec[:, L_XF], rec[:, L_LAM], rec[:, L_SIG], rec[:, L_MB],
                         rows, brake_index(P[i, I_TB], P[i, I_DTC]), P[i, I_DTC], settings,
-                        crit[i])
+                        P[i, I_MSM], crit[i])
         run_time[i] = _clock() - t0
 
 
@@ -336,7 +336,7 @@ class SimulationResult:
         c = criteria_from_series(self.series[:, C_T], self.series[:, C_XF],
                                  self.series[:, C_LAM], self.series[:, C_SIG],
                                  self.series[:, C_MB], self.brake_index,
-                                 self.params["dt_ctrl"], settings)
+                                 self.params["dt_ctrl"], settings, self.params["M_sm"])
         c["status"] = self.status
         return c
 

@@ -5,6 +5,7 @@ import sys
 import time
 from pathlib import Path
 
+import yaml
 from snakemake.utils import min_version, validate
 
 from gearwalk.config import (
@@ -90,9 +91,18 @@ def plain(value):
     return json.loads(json.dumps(value, sort_keys=True))
 
 
+# the paper's study config (config/config.yaml, the schema's defaults filled in): the report's
+# banner lists every key this study's config differs in
+_paper = yaml.safe_load((Path(workflow.basedir) / "config" / "config.yaml").read_text())
+validate(_paper, "../schemas/config.schema.yaml")
+PAPER_CONFIG = plain(_paper)
+
 # the model's preset (a named parameter set of the package) expanded with its overrides into
 # every parameter's value: a change of either reruns what depends on the model
 MODEL = plain(study_model(config["model"]))
+# the config's own model values (its overrides of the preset: an own aircraft's masses,
+# stiffnesses, landing): what the identification's forms are fitted on
+AIRCRAFT = plain({k: v for k, v in (config["model"] or {}).items() if k != "preset"})
 CRITERIA = plain(config["criteria"])
 
 

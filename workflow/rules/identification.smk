@@ -30,6 +30,7 @@ rule identify_form:
         runtime=10,
     params:
         form=lambda wc: IDENT["forms"][wc.form],
+        aircraft=AIRCRAFT,
         search=IDENT["search"],
         tolerances=IDENT["tolerances"],
         evidence=IDENT["evidence"],

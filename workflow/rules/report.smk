@@ -91,6 +91,7 @@ rule report:
         runtime=5,
     params:
         config=plain(config),
+        paper_config=PAPER_CONFIG,
         cases=CASES,
     script:
         "../scripts/report.py"

@@ -11,9 +11,9 @@ log = start_job(sm)
 spec = sm.params.form
 search = {**sm.params.search, **(spec.get("search") or {})}
 evidence = sm.params.evidence
-form = Form.from_config(sm.wildcards.form, spec)
-log.info("form %s: options %s, free %s, search %s", form.name, form.options,
-         form.free.to_dict(), search)
+form = Form.from_config(sm.wildcards.form, spec, base=sm.params.aircraft)  # on the study's own values
+log.info("form %s: options %s, free %s, search %s, on %s", form.name, form.options,
+         form.free.to_dict(), search, form.base)
 t0 = time.perf_counter()
 reference = reference_from_input(sm.input.reference)
 res = identify(form, tolerances=sm.params.tolerances, threads=sm.threads, reference=reference,

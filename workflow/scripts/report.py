@@ -16,5 +16,5 @@ inp = {k: (v if v else None) for k, v in inp.items()}  # an absent optional inpu
 inp["benchmarks"] = list(sm.input.benchmarks)
 build_report(inp, sm.output.html, sm.params.config, root=Path(sm.scriptdir).parents[1],
              reference=reference_from_input(sm.input.reference),
-             summary_path=sm.output.summary)
+             summary_path=sm.output.summary, paper_config=sm.params.paper_config)
 log.info("report written to %s", sm.output.html)

@@ -14,7 +14,8 @@ df = read_parquet(sm.input.responses)
 res = contributions(df, model=s["model"], bootstrap=s["bootstrap"],
                     confidence=s["confidence"], seed=s["seed"])  # ranges: df's metadata
 log.info("samples used %d, left out (status not ok or non-finite) %d", res.n_used, res.n_left_out)
-wide, summary = compare_with_paper(res, reference_from_input(sm.input.reference))
+reference = reference_from_input(sm.input.reference)
+wide, summary = compare_with_paper(res, reference)
 summary.update({"n_used": res.n_used, "n_left_out": res.n_left_out, "warnings": res.warnings,
                 "left_out_by_status": df.loc[df["status"] != "ok", "status"].value_counts().to_dict(),
                 "fits": res.fits.to_dict("records"), "settings": s})
@@ -28,4 +29,4 @@ long.index.names = ["parameter", "response"]
 write_csv(long.reset_index(), sm.output.long, index=False, float_format="%.3f")
 write_csv(res.fits, sm.output.fits, index=False, float_format="%.5g")
 write_json(summary, sm.output.summary)
-pareto_of_effects(res, sm.output.figure, s["confidence"])
+pareto_of_effects(res, sm.output.figure, s["confidence"], reference)

@@ -63,7 +63,7 @@ def select_ensemble(candidates: list, n: int = 6, spread: float = 0.1) -> list:
         chosen.append(best)
         pool = [c for c in pool if c is not best]
     return [{"form": c["form"].name, "values": c["values"],
-             "model": {**c["form"].options, **c["values"]}, "J_all": c["J_all"]} for c in chosen]
+             "model": {**c["form"].fixed, **c["values"]}, "J_all": c["J_all"]} for c in chosen]
 
 
 @dataclass

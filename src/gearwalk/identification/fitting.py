@@ -70,7 +70,7 @@ class _Evaluator:
             return np.zeros(0)
         from .scoring import table3_evidence
 
-        c = table3_evidence({**self.form.options, **values}, threads=self.threads,
+        c = table3_evidence({**self.form.fixed, **values}, threads=self.threads,
                             reference=self.reference, **self.table3)
         theirs = self.reference.table3_frame()
         ours = pd.DataFrame(c["table"])
@@ -389,14 +389,15 @@ def tradeoff(form: Form, start: dict, parameter: str, values, max_iterations: in
     # the form's own fit first (its fitted value, nothing refitted), then the sweep
     for v in [float(start[parameter])] + [float(x) for x in values]:
         fv = Form(f"{form.name} {parameter}={v:g}", {**form.options, parameter: float(v)},
-                  Bounds.from_dict(rest), form.targets, form.secondary_weight)
+                  Bounds.from_dict(rest), form.targets, form.secondary_weight,
+                  base=form.base)
         ev = _Evaluator(fv, tolerances, threads, reference)
         _refine(ev, fv.free.unit_of(current), 0 if not rows else max_iterations, fd_step,
                 phase=f"tradeoff {parameter}={v:g}")
         _, u_best, s, _, sec = ev.best
         current = fv.free.values_of(u_best)
         b = statements_summary(sec)
-        c = table3_evidence({**fv.options, **current}, threads=threads, reference=reference,
+        c = table3_evidence({**fv.fixed, **current}, threads=threads, reference=reference,
                             **(table3 or {}))
         rows.append({"parameter": parameter, "value": float(v), "fitted": not rows,
                      "J_A": s["J_all"],

@@ -50,6 +50,10 @@ class Form:
         Weight of Table 3 (group C) in the fit: ``J`` adds it times the mean squared
         difference of the 45 contributions from the paper's, in units of 5 percentage
         points (0: checked and reported only).
+    base : dict
+        The study's own values the form is fitted on, applied before ``options`` (the
+        config's ``model:`` overrides: an own aircraft's masses, stiffnesses and landing;
+        for the paper's study the published values, which are the package's).
     """
 
     name: str
@@ -60,15 +64,25 @@ class Form:
     start: dict = field(default_factory=dict)
     description: str = ""
     table3_weight: float = 0.0
+    base: dict = field(default_factory=dict)
 
     @classmethod
-    def from_config(cls, name: str, spec: dict) -> "Form":
+    def from_config(cls, name: str, spec: dict, base: dict | None = None) -> "Form":
         """Build a form from its config entry (``options``, ``free``, ``targets``,
-        ``secondary_weight``, ``start``, ``description``, ``table3_weight``)."""
+        ``secondary_weight``, ``start``, ``description``, ``table3_weight``, and a
+        result's ``base``), fitted on ``base`` (the study's own values; those of the
+        form's free values are left out: the fit sets them)."""
+        base = dict(spec.get("base") or {}) if base is None else dict(base)
+        base = {k: v for k, v in base.items() if k not in spec["free"]}
         return cls(name, dict(spec.get("options") or {}), Bounds.from_dict(spec["free"]),
                    spec.get("targets", "all"), float(spec.get("secondary_weight", 0.0)),
                    dict(spec.get("start") or {}), spec.get("description", ""),
-                   float(spec.get("table3_weight", 0.0)))
+                   float(spec.get("table3_weight", 0.0)), base)
+
+    @property
+    def fixed(self) -> dict:
+        """Every value the form holds fixed: its base, then its options."""
+        return {**self.base, **self.options}
 
 
 
@@ -110,12 +124,13 @@ class FormResult:
     @property
     def model(self) -> dict:
         """The identified parameter overrides: the form's options and its fitted values."""
-        return {**self.form.options, **self.values}
+        return {**self.form.fixed, **self.values}
 
     def to_dict(self) -> dict:
         """Plain summary (JSON-safe): form, values, model, score, evaluations."""
         f = self.form
         return {"form": f.name, "description": f.description, "options": f.options,
+                "base": f.base,
                 "free": f.free.to_dict(), "targets": f.targets,
                 "secondary_weight": f.secondary_weight, "table3_weight": f.table3_weight,
                 "start": f.start,

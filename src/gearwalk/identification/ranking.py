@@ -45,8 +45,11 @@ def _group_columns(groups: dict | None) -> dict:
     return {"groups_met": " ".join(groups.get("met", [])), "n_groups": len(groups.get("met", [])),
             "A_met": bool(A.get("meets")), "B_met": bool(B.get("meets")),
             "C_met": bool(C.get("meets")), "D_met": bool(D.get("meets")),
-            "B_statements": f"{B.get('n_met', 0)}/{B.get('n', 0)}",
-            "B_designs_feasible": f"{B.get('designs_feasible', 0)}/{B.get('n_designs', 0)}",
+            # "not compared" where the reference holds no statements (it read 0/0)
+            "B_statements": (f"{B.get('n_met', 0)}/{B.get('n', 0)}" if B.get("n")
+                             else "not compared"),
+            "B_designs_feasible": (f"{B.get('designs_feasible', 0)}/{B.get('n_designs', 0)}"
+                                   if B.get("n_designs") else "not compared"),
             "B_worst": B.get("worst", ""),
             "C_min_spearman": C.get("min_spearman", np.nan),
             "C_spearman": ", ".join(f"{k} {v:+.2f}" for k, v in rho.items()),
@@ -143,13 +146,15 @@ def group_rows(results: list, study: dict | None = None) -> pd.DataFrame:
             add("A", "targets within tolerance", s.get("n_met"), s.get("n_targets"),
                 s.get("n_met") == s.get("n_targets"))
             r_tol = s.get("ratio_tolerance", 0.05)
-            add("A", "Table 7 ratio lambda_max(b=17)/lambda_max(b=675)", s.get("ratio"),
-                f"{s.get('ratio_paper', 0.736):.3f} +- {r_tol:g}",
-                abs(s.get("z_ratio", np.inf)) <= 1.0)
-            rho_min = s.get("spearman_limit", 0.9)
-            add("A", "Table 7 lambda_max Spearman", s.get("spearman"), f">= {rho_min:g}",
-                (s.get("spearman") or -1) >= rho_min)
-        if B:
+            ratio = s.get("ratio")
+            if ratio is not None and np.isfinite(ratio):  # a reference with a Table 7
+                add("A", "Table 7 ratio lambda_max(b=17)/lambda_max(b=675)", ratio,
+                    f"{s.get('ratio_paper', 0.736):.3f} +- {r_tol:g}",
+                    abs(s.get("z_ratio", np.inf)) <= 1.0)
+                rho_min = s.get("spearman_limit", 0.9)
+                add("A", "Table 7 lambda_max Spearman", s.get("spearman"), f">= {rho_min:g}",
+                    (s.get("spearman") or -1) >= rho_min)
+        if B and B.get("n"):  # a reference with statements (the paper's)
             need_s = B.get("need_statements", min(GROUP_LIMITS["b_statements"], B["n"]))
             need_d = B.get("need_designs", min(GROUP_LIMITS["b_designs"], B["n_designs"]))
             add("B", "statements within tolerance", B["n_met"], f">= {need_s} of {B['n']}",
@@ -160,7 +165,7 @@ def group_rows(results: list, study: dict | None = None) -> pd.DataFrame:
         for col, rho in (C.get("spearman") or {}).items():
             add("C", f"Table 3 {col}: Spearman against the paper", rho, f">= {c_lim:g}",
                 rho >= c_lim)
-        if C:
+        if C and C.get("spearman"):
             add("C", "the gains' share of lambda_max [%] (paper 32.4)", C.get("gains_lambda"),
                 "", True)
         for c in D.get("checks", []):
@@ -168,21 +173,29 @@ def group_rows(results: list, study: dict | None = None) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=["form", "group", "check", "ours", "limit", "met"])
 
 
-def parameter_set_of(result: dict, reference_name: str = "the paper") -> ParameterSet:
-    """The form of ``result`` (:meth:`FormResult.to_dict` with its groups) as the parameter
-    set ``identified``, a source per value (what :func:`gearwalk.sets.write` writes)."""
+def parameter_set_of(result: dict, reference_name: str = "the paper",
+                     name: str = "identified", study: str = "the paper's study"
+                     ) -> ParameterSet:
+    """The form of ``result`` (:meth:`FormResult.to_dict` with its groups) as a parameter
+    set named ``name``, a source per value (what :func:`gearwalk.sets.write` writes): every
+    value the identification ran on, the study's own (``base``: an own aircraft's) included,
+    so that the adopted set is the identified model."""
     g = (result.get("groups") or {}).get("met", [])
     s = result["score"]
     own, sources = {}, {}
+    for k, v in (result.get("base") or {}).items():
+        own[k] = v
+        sources[k] = f"the study's own value ({study}'s model: section)"
     for k, v in result["options"].items():
         own[k] = v
         sources[k] = f"fixed in form {result['form']}: {result['description']}"
     for k, v in result["values"].items():
-        own[k] = float(f"{v:.6g}")
+        own[k] = float(v)  # every digit: the adopted set is the identified model exactly
         bound = " (on a bound)" if k in result.get("at_bound", []) else ""
         sources[k] = (f"identified: form {result['form']}, stage identify, against "
                       f"{reference_name}: {s['n_met']}/{s['n_targets']} targets, J "
                       f"{s['J_all']:.3f}, groups met {' '.join(g) or 'none'}{bound}")
-    desc = (f"the study's model: identification form {result['form']} "
-            f"({result['description']}); groups met: {' '.join(g) or 'none'}")
-    return ParameterSet("identified", desc, "table2_calibration", own, sources)
+    desc = (f"identified by {study} against {reference_name}: form {result['form']} "
+            f"({result['description']}); {s['n_met']} of {s['n_targets']} targets, groups "
+            f"met: {' '.join(g) or 'none'}")
+    return ParameterSet(name, desc, "table2_calibration", own, sources)

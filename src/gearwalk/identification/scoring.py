@@ -153,7 +153,7 @@ def evaluate_values(form: Form, values_list, tolerances=None, designs=None, thre
         :func:`secondary_table` of each.
     """
     designs = designs or published_designs(reference)
-    runs = [{**form.options, **v, **d["overrides"]} for v in values_list for d in designs]
+    runs = [{**form.fixed, **v, **d["overrides"]} for v in values_list for d in designs]
     df = simulate_batch(runs, threads=threads, model=None, with_inputs=False) if runs else pd.DataFrame()
     n = len(designs)
     scores, tables, secondaries = [], [], []
@@ -357,18 +357,22 @@ def evaluate_groups(model: dict, tolerances=None, table3: dict | None = None,
     -------
     dict
         ``A`` (:func:`score`), ``B`` (:func:`statements_summary`), ``C``
-        (:func:`table3_evidence`), ``D`` (:func:`fig6_evidence`), ``met`` (the groups met),
-        and ``residuals``, ``secondary`` (the A and B tables).
+        (:func:`table3_evidence`; empty when the reference has no Table 3), ``D``
+        (:func:`fig6_evidence`; empty unless the reference is the paper), ``met`` (the groups
+        met), and ``residuals``, ``secondary`` (the A and B tables).
     """
     from ..simulation import simulate
 
     scores, tables, secs = evaluate_values(fixed_form("model", model), [{}],
                                            tolerances, threads=threads, reference=reference)
+    # a group the reference holds nothing of is not compared (empty): C needs its Table 3,
+    # D is the paper's Fig. 6 (of the paper's aircraft)
     groups = {"A": scores[0], "B": statements_summary(secs[0], limits),
               "C": table3_evidence(model, criteria_settings=criteria_settings,
                                    threads=threads, reference=reference, limits=limits,
-                                   **(table3 or {})),
-              "D": fig6_evidence(simulate(model, model=None).to_frame(), reference, limits)}
+                                   **(table3 or {})) if reference.table3 else {},
+              "D": fig6_evidence(simulate(model, model=None).to_frame(), reference, limits)
+              if reference.is_paper else {}}
     groups["met"] = groups_met(groups)
     groups["residuals"] = tables[0]
     groups["secondary"] = secs[0]
