@@ -40,7 +40,7 @@ import numpy as np
 import yaml
 
 import gearwalk as gw
-from gearwalk.config import study_model
+from gearwalk.app.config import study_model
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = study_model(yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["model"])

@@ -102,7 +102,7 @@ def at_digits(v, digits=4):
 def compare(a: dict, b: dict) -> tuple[list[str], list[str]]:
     """Lines of the README's blocks that differ, and summary numbers that differ at 4
     significant digits."""
-    from gearwalk import readme
+    from gearwalk.presentation import readme
 
     ra, rb = readme.render(a), readme.render(b)
     lines = []
@@ -175,7 +175,7 @@ def main(argv=None) -> int:
                       "summary numbers (4 significant digits) differ")
         report += lines + nums
     if args.readme:
-        from gearwalk import readme
+        from gearwalk.presentation import readme
 
         have = readme.blocks((ROOT / "README.md").read_text())
         for name in names:

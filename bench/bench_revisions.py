@@ -55,6 +55,17 @@ def export(revision: str, where: Path) -> str:
     return name
 
 
+def _part(m, *paths):
+    """The first of ``paths`` (module paths below the package) that this revision has: the
+    layout changed in issue 35 (``parameters`` -> ``definitions.parameters``, ...)."""
+    for path in paths:
+        try:
+            return importlib.import_module(f"{m.__name__}.{path}")
+        except ModuleNotFoundError:
+            continue
+    raise SystemExit(f"{m.__name__}: none of {paths} found")
+
+
 def per_run(mods, reps):
     cpu = sorted(os.sched_getaffinity(0))[-1]
     cpus = os.sched_getaffinity(0)
@@ -62,11 +73,15 @@ def per_run(mods, reps):
     kernels = {}
     for label, m in mods.items():
         for integ in ("etd4", "rk4"):
-            prm = m.parameters.resolve({**MODEL, "integrator": integ})
-            p = m.parameters.pack(prm)
-            rec = np.empty((m.simulation.n_rows(prm), m.simulation.N_COL))
-            m.simulation.run_packed(p, rec)
-            kernels[(label, integ)] = (m.simulation.run_packed, p, rec)
+            par = _part(m, "definitions.parameters", "parameters")
+            sim = m.simulation
+            run = getattr(sim, "run_packed", None) or _part(m, "kernel.loop").run_packed
+            n_col = getattr(sim, "N_COL", None) or _part(m, "definitions.registry").N_COL
+            prm = par.resolve({**MODEL, "integrator": integ})
+            p = par.pack(prm)
+            rec = np.empty((sim.n_rows(prm), n_col))
+            run(p, rec)
+            kernels[(label, integ)] = (run, p, rec)
     ts = {k: [] for k in kernels}
     for _ in range(reps):
         for k, (f, p, rec) in kernels.items():

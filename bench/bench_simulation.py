@@ -28,11 +28,11 @@ import importlib
 import io
 import math
 import os
+import shutil
 import statistics
 import subprocess
 import sys
 import tempfile
-import shutil
 import time
 from pathlib import Path
 
@@ -41,10 +41,13 @@ import numpy as np
 import yaml
 
 import gearwalk as gw
+from gearwalk.app.config import study_model
+from gearwalk.definitions.parameters import pack
+from gearwalk.definitions.registry import N_COL
 from gearwalk.identification import published_designs
-from gearwalk.parameters import pack, resolve
-from gearwalk.simulation import N_COL, n_rows, run_packed
-from gearwalk.config import study_model
+from gearwalk.kernel.loop import run_packed
+from gearwalk.sets import resolve
+from gearwalk.simulation import n_rows
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = study_model(yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["model"])
@@ -205,7 +208,7 @@ def jit_and_lhs():
             t = time.perf_counter()
             subprocess.run([sys.executable, "-c", code], env=env, check=True)
             print(f"  python + import + first runs, JIT {label}: {time.perf_counter() - t:.1f} s")
-    from gearwalk.sampling import optimal_lhs
+    from gearwalk.analysis.sampling import optimal_lhs
 
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["doe"]
     for it in (cfg["iterations"],):
@@ -217,7 +220,7 @@ def jit_and_lhs():
 
 
 # the copies of section 5: module name -> (label, the compile options replacing the
-# package's, gearwalk._cache.JIT_OPTIONS)
+# package's, gearwalk.core.cache.JIT_OPTIONS)
 OPTIONS = 'JIT_OPTIONS = {"cache": True, "error_model": "numpy"}'
 OPTION_COPIES = {
     "gw_bench_python": ("numba's default error model (python)",

@@ -46,7 +46,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def batch_rate(n=400, reps=3) -> float:
     """Median runs/s of ``n`` DOE-like runs (K_p, K_I, K_D over Table 3's ranges), all threads."""
     import gearwalk as gw
-    from gearwalk.config import study_model
+    from gearwalk.app.config import study_model
 
     model = study_model(yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["model"])
     rng = np.random.default_rng(0)

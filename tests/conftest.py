@@ -1,6 +1,6 @@
 """Test session set-up: the simulator compiled once, before any test (or test worker) starts.
 
-The numba cache is keyed by the package's source (``gearwalk._cache``); after an edit the
+The numba cache is keyed by the package's source (``gearwalk.core.cache``); after an edit the
 first simulation in every process compiles (about 10 s of one core). Without this, the
 test workers and the small study's Snakemake jobs, started together, would each compile the
 same code at once; here one process fills the cache and they all load it.
@@ -38,3 +38,17 @@ def study(tmp_path_factory):
     if r.returncode != 0:
         raise AssertionError(f"the small study failed:\n{r.stdout}\n{r.stderr}")
     return wd
+
+
+# the kind of each test file (pyproject.toml registers the markers): unit files simulate no
+# landing; workflow files run Snakemake; the rest are integration tests (they simulate)
+UNIT = {"test_architecture.py", "test_verdicts.py", "test_readme.py", "test_io.py",
+        "test_sensitivity.py", "test_control.py", "test_model.py", "test_sampling.py"}
+WORKFLOW = {"test_workflow.py", "test_slurm.py"}
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        name = item.path.name
+        kind = "unit" if name in UNIT else "workflow" if name in WORKFLOW else "integration"
+        item.add_marker(getattr(pytest.mark, kind))

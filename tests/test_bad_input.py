@@ -17,9 +17,10 @@ import pytest
 import yaml
 
 import gearwalk as gw
-from gearwalk.config import ConfigError, check_config
+from gearwalk.app.config import ConfigError, check_config
+from gearwalk.definitions.parameters import ParameterError
 from gearwalk.io import ResultFileError, read_parquet, write_parquet
-from gearwalk.parameters import ParameterError, resolve
+from gearwalk.sets import resolve
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
@@ -41,7 +42,7 @@ def config_with(path: str, value):
 
 def schema_errors(cfg):
     """The JSON schema's verdict, as the workflow prints it at start (each names its key)."""
-    from gearwalk.config import schema_errors as errors
+    from gearwalk.app.config import schema_errors as errors
 
     return errors(cfg, ROOT / "workflow" / "schemas" / "config.schema.yaml")
 
@@ -130,7 +131,7 @@ def test_empty_mappings_are_rejected_by_the_schema(path):
 
 
 def test_suspicious_values_are_warned_about_not_refused():
-    from gearwalk.config import plausibility_warnings
+    from gearwalk.app.config import plausibility_warnings
 
     assert plausibility_warnings(CONFIG) == []
     cfg = config_with("model.sink_speed", 30.0)
@@ -146,7 +147,7 @@ def test_suspicious_values_are_warned_about_not_refused():
 def test_more_suspicious_values_are_warned_about(tmp_path):
     # g and R_w, the ends of searched ranges, evidence limits beyond the reference's
     # statements, and a reference's optimum that is no case of the config
-    from gearwalk.config import plausibility_warnings
+    from gearwalk.app.config import plausibility_warnings
 
     cfg = config_with("model.g", 1000.0)
     cfg["model"]["R_w"] = 100.0
@@ -165,7 +166,7 @@ def test_more_suspicious_values_are_warned_about(tmp_path):
 
 
 def test_the_command_line_warns_about_suspicious_values(capsys):
-    from gearwalk.cli import main
+    from gearwalk.app.cli import main
 
     assert main(["simulate", "--set", "g=20", "--set", "t_max=3"]) == 0  # in process: quick
     err = capsys.readouterr().err
@@ -175,7 +176,7 @@ def test_the_command_line_warns_about_suspicious_values(capsys):
 def test_the_stopping_distance_bound_refuses_limits_no_design_meets():
     # the audit's nsga2.x_f_limit 0.01 and robust.x_f_factor 0.01 ran the whole stage to an
     # empty front, exit 0; no brake stops within v_0 t_brake + v_0^2 / (2 D g)
-    from gearwalk.pareto import check_x_f_limit, stopping_bound
+    from gearwalk.analysis.pareto import check_x_f_limit, stopping_bound
 
     p = resolve()
     bound = stopping_bound(p)
@@ -190,7 +191,7 @@ def test_the_stopping_distance_bound_refuses_limits_no_design_meets():
 
 
 def test_an_empty_front_is_refused_with_the_constraints_counts():
-    from gearwalk.pareto import ParetoResult, require_front
+    from gearwalk.analysis.pareto import ParetoResult, require_front
 
     ev = pd.DataFrame({"x_f": [460.0, 470.0], "g_A_lambda": [-0.1, 0.2], "g_x_f": [0.5, 0.3],
                        "status": ["ok", "ok"]})
@@ -204,7 +205,7 @@ def test_an_empty_front_is_refused_with_the_constraints_counts():
 
 def test_the_spectrogram_figure_draws_a_run_shorter_than_one_window(tmp_path):
     # v_stop near v_0: warned, then the validation's Fig. 6 crashed in pcolormesh
-    from gearwalk.plotting import fig6
+    from gearwalk.runplots import fig6
 
     t = np.arange(0.0, 1.3, 1.0e-3)
     df = pd.DataFrame({"t": t, "lambda": np.sin(t), "M_b": np.cos(t), "x_f": t})
@@ -215,7 +216,7 @@ def test_the_spectrogram_figure_draws_a_run_shorter_than_one_window(tmp_path):
 def test_a_baseline_braked_for_less_than_one_stft_window_is_refused():
     # v_stop near v_0 (warned): its reference amplitudes were 0, every limit of Eqs. 16-18
     # 0 / 0, and pymoo's tournament crashed comparing NaN
-    from gearwalk.validation import run_baseline
+    from gearwalk.analysis.validation import run_baseline
 
     with pytest.raises(ValueError, match=r"braked run lasts 0.1\d s, shorter than one STFT "
                                          r"window of 512 samples \(0.512 s\)"):
@@ -227,7 +228,7 @@ def test_a_baseline_braked_for_less_than_one_stft_window_is_refused():
     ({"P_m": 1.0e6}, "hardly slowed since brake onset"),  # the audit's: it blamed t_max
 ])
 def test_a_baseline_that_cannot_brake_names_the_brake_not_t_max(over, needle):
-    from gearwalk.validation import run_baseline
+    from gearwalk.analysis.validation import run_baseline
 
     with pytest.raises(ValueError, match=needle):
         run_baseline(over)
@@ -235,7 +236,7 @@ def test_a_baseline_that_cannot_brake_names_the_brake_not_t_max(over, needle):
 
 def test_a_baseline_that_does_not_stop_is_refused_by_the_validation():
     # its unfinished x_f would become every stage's x_f0
-    from gearwalk.validation import run_baseline
+    from gearwalk.analysis.validation import run_baseline
 
     with pytest.raises(ValueError, match=r"status 't_max' at t = 5.00 s.*model.t_max = 5 s"):
         run_baseline({"t_max": 5.0})
@@ -248,7 +249,7 @@ def test_unknown_top_level_key_is_rejected():
 
 
 def test_too_few_samples_for_the_quadratic_fall_back_to_linear_with_a_warning():
-    from gearwalk.sensitivity import contributions
+    from gearwalk.analysis.sensitivity import contributions
 
     rng = np.random.default_rng(0)
     ranges = {f"p{i}": [0.0, 1.0] for i in range(4)}
@@ -401,7 +402,7 @@ def test_inspect_gives_a_one_line_error(tmp_path, kind):
      "optima.c needs improvement"),
 ])
 def test_reference_data_values_are_checked(tmp_path, text, needle):
-    from gearwalk.paper import load_reference
+    from gearwalk.definitions.paper import load_reference
 
     f = tmp_path / "ref.yaml"
     f.write_text("name: mine\n" + text + "\n")
@@ -416,7 +417,7 @@ def test_reference_data_values_are_checked(tmp_path, text, needle):
 def test_paper_references_need_them_in_the_reference_file(tmp_path):
     # an empty reference file with references: paper recorded source 'paper' beside our own
     # baseline's x_f0, A_lambda_max0 and A_Mb_max0
-    from gearwalk.config import plausibility_warnings
+    from gearwalk.app.config import plausibility_warnings
 
     f = tmp_path / "ref.yaml"
     f.write_text("{}\n")
@@ -431,7 +432,7 @@ def test_paper_references_need_them_in_the_reference_file(tmp_path):
 
 
 def test_a_brake_pressure_no_brake_has_is_warned_about():
-    from gearwalk.config import plausibility_warnings
+    from gearwalk.app.config import plausibility_warnings
 
     w = plausibility_warnings(config_with("model.P_m", 1.0e6))
     assert any(m.startswith("model.P_m: value 1e+06 is outside 5-40") for m in w), w
@@ -443,7 +444,7 @@ def test_a_brake_pressure_no_brake_has_is_warned_about():
 ])
 def test_adopt_set_refuses_paths_and_shipped_names(tmp_path, capsys, name, needle):
     from gearwalk import sets
-    from gearwalk.cli import main
+    from gearwalk.app.cli import main
 
     before = sorted(p.name for p in sets._folder().iterdir())
     f = tmp_path / "mine.yaml"
@@ -457,7 +458,7 @@ def test_adopt_set_refuses_a_base_chain_back_to_itself(tmp_path, capsys):
     # a set named table2_calibration on base table2_calibration made every later simulate
     # end in a RecursionError
     from gearwalk import sets
-    from gearwalk.cli import main
+    from gearwalk.app.cli import main
 
     f = tmp_path / "mine.yaml"
     ps = sets.load("identified")
@@ -467,7 +468,7 @@ def test_adopt_set_refuses_a_base_chain_back_to_itself(tmp_path, capsys):
 
 
 def test_a_reference_file_that_is_no_mapping_is_named(tmp_path):
-    from gearwalk.paper import load_reference
+    from gearwalk.definitions.paper import load_reference
 
     f = tmp_path / "ref.yaml"
     f.write_text("- a\n- b\n")
@@ -480,7 +481,7 @@ def test_a_reference_file_that_is_no_mapping_is_named(tmp_path):
 
 
 def test_regression_terms_counts_the_surfaces_coefficients():
-    from gearwalk.config import regression_terms
+    from gearwalk.app.config import regression_terms
 
     # linear: intercept + d; quadratic: + d squares + d (d - 1) / 2 interactions
     assert [regression_terms(d, "linear") for d in (1, 9)] == [2, 10]
@@ -582,7 +583,7 @@ def test_doe_size_and_unknown_range_messages():
 def test_plausibility_bounds_are_inclusive_and_every_section_is_read():
     # pins the mutants that survived: each limit itself is plausible, an absent section is
     # none, the uncertain stage's sink speeds are read as the robustness stage's
-    from gearwalk.config import model_warnings, plausibility_warnings
+    from gearwalk.app.config import model_warnings, plausibility_warnings
 
     assert plausibility_warnings({}) == []
     assert model_warnings({"sink_speed": 3.7, "v_0": 80.0, "v_stop": 40.0}) == []
@@ -599,7 +600,7 @@ def test_plausibility_bounds_are_inclusive_and_every_section_is_read():
 
 def _check_all(cfg, cache):
     """The workflow's start checks of a config, in order: schema, config, baselines."""
-    from gearwalk.config import check_baselines
+    from gearwalk.app.config import check_baselines
 
     msgs = schema_errors(cfg)
     if msgs:
@@ -675,7 +676,7 @@ def test_a_form_name_cannot_leave_the_results_folder():
 
 
 def test_the_paper_config_passes_every_start_check_and_is_cached(tmp_path, monkeypatch):
-    import gearwalk.config as cfgmod
+    import gearwalk.app.config as cfgmod
 
     monkeypatch.chdir(ROOT)
     assert _check_all(copy.deepcopy(CONFIG), tmp_path) == []
@@ -691,7 +692,7 @@ def test_the_paper_config_passes_every_start_check_and_is_cached(tmp_path, monke
 
 
 def test_a_robustness_condition_that_does_not_stop_is_warned_about(tmp_path):
-    from gearwalk.config import check_baselines
+    from gearwalk.app.config import check_baselines
 
     cfg = config_with("model.t_max", 30.0)  # the dry baseline stops; the icy one at 41 s
     w = check_baselines(cfg, cache_dir=tmp_path)
@@ -701,7 +702,7 @@ def test_a_robustness_condition_that_does_not_stop_is_warned_about(tmp_path):
 
 
 def test_duplicate_yaml_keys_are_refused(tmp_path):
-    from gearwalk.config import check_yaml_file
+    from gearwalk.app.config import check_yaml_file
     from gearwalk.io import duplicate_keys
 
     assert duplicate_keys("model:\n  K_p: 105.0\n  K_I: 1.0\n  K_p: 5000.0\n") == [
@@ -792,7 +793,7 @@ def test_cli_inputs_that_raised_tracebacks_give_one_line(tmp_path):
 ])
 def test_a_stage_ends_a_users_mistake_in_one_line_and_a_bug_with_its_traceback(tmp_path, exc,
                                                                                 line):
-    code = ("from gearwalk.io import setup_logging\nfrom gearwalk.config import ConfigError\n"
+    code = ("from gearwalk.io import setup_logging\nfrom gearwalk.app.config import ConfigError\n"
             f"setup_logging({str(tmp_path / 'job.log')!r})\nraise {exc}\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     log = (tmp_path / "job.log").read_text()
@@ -807,7 +808,7 @@ def test_a_stage_ends_a_users_mistake_in_one_line_and_a_bug_with_its_traceback(t
 def test_ctrl_c_inside_a_compiled_batch_is_said_as_interrupted():
     # numba turns the interrupt into "SystemError: CPUDispatcher(...) returned a result with
     # an exception set", whose context is the KeyboardInterrupt
-    from gearwalk.errors import interrupted
+    from gearwalk.core.errors import interrupted
 
     try:
         try:
@@ -832,6 +833,6 @@ def test_ctrl_c_inside_a_compiled_batch_is_said_as_interrupted():
 ])
 def test_only_a_run_that_executes_jobs_deletes_damaged_results(argv, runs):
     # issue 38: even `snakemake --list-rules` deleted files at start
-    from gearwalk.config import runs_jobs
+    from gearwalk.app.config import runs_jobs
 
     assert runs_jobs(argv) is runs

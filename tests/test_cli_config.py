@@ -10,10 +10,11 @@ import yaml
 
 import gearwalk as gw
 from gearwalk import sets
-from gearwalk.config import ConfigError, check_config, study_model
+from gearwalk.app.config import ConfigError, check_config, study_model
+from gearwalk.definitions.parameters import ParameterError, default_parameters
 from gearwalk.identification import evaluate_values, fixed_form, fixed_inertias
 from gearwalk.io import read_metadata
-from gearwalk.parameters import ParameterError, default_parameters, resolve
+from gearwalk.sets import resolve
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -179,7 +180,7 @@ def test_resolve_returns_plain_values():
 
 
 def test_cli_compare_two_runs_and_plot_titles(tmp_path):
-    from gearwalk.cli import _title
+    from gearwalk.app.cli import _title
     from gearwalk.io import read_metadata
 
     assert _title({}, "identified") == "identified (the parameter set as it is)"
@@ -210,7 +211,7 @@ def test_reading_the_snakefile_imports_no_scipy_stats_nor_matplotlib():
     # check; scipy.stats alone was 1.5-2.5 s of every call, matplotlib is 1 s more
     code = (
         "import sys, yaml\n"
-        "from gearwalk.config import (check_config, plausibility_warnings, schema_errors,\n"
+        "from gearwalk.app.config import (check_config, plausibility_warnings, schema_errors,\n"
         "                             study_model, without_removed)\n"
         "from gearwalk.io import verify_results\n"
         f"cfg = yaml.safe_load(open({str(ROOT / 'config' / 'config.yaml')!r}))\n"

@@ -1,12 +1,13 @@
-"""The braking chain's stages (gearwalk.control), each on its own against a known answer."""
+"""The braking chain's stages (gearwalk.kernel.control), each on its own against a known answer."""
 
 import math
 
 import numpy as np
 import pytest
 
-from gearwalk import control as c
-from gearwalk.parameters import pack, resolve
+from gearwalk.definitions.parameters import pack
+from gearwalk.kernel import control as c
+from gearwalk.sets import resolve
 
 
 def _p(**kw):
@@ -162,3 +163,65 @@ def test_torque_lag_step_response_and_the_cascade():
     got = np.array([c.brake(c.actuator(5.0, j, cs, buf, ca), cs, cb) for j in range(200)])
     ref = 1 - b ** k - (1 - b) * a * (a ** k - b ** k) / (a - b)
     np.testing.assert_allclose(got, k1 * 5.0 * ref, rtol=1e-10)
+
+
+REORDER = r"""
+import json, sys
+import numpy as np
+import gearwalk as gw
+from gearwalk.definitions.parameters import PARAMETERS
+runs = []
+for over in ({"lag": "both", "anti_windup": "back_calculation", "K_aw": 5.0,
+              "valve": "second_order", "target_shape": "ramp", "b": 40.0,
+              "derivative": "measurement"},
+             {"lag": "torque", "tau_torque": 0.04, "anti_windup": "clamp",
+              "brake_hysteresis": "none", "controller_start": "touchdown",
+              "slip_sensor": "hub", "integrator": "rk4"},
+             {"lag": "pressure", "brake_hysteresis": "play"}):
+    r = gw.simulate({**over, "t_max": 1.25}, model=None)
+    runs.append([r.status, r.series.tobytes().hex()])
+print(json.dumps({"choices": {k: list(s.choices) for k, s in PARAMETERS.items() if s.choices},
+                  "runs": runs}))
+"""
+
+
+def test_reordering_an_options_choices_changes_no_run(tmp_path):
+    # issue 35: the kernel read the options as positions in each `choices` tuple compared
+    # with literals (aw == 2.0, lag read as 0/1/2), so reordering a tuple silently changed the
+    # physics; now the packed codes and the constants the kernel compares with are both made
+    # from the tuple. Two copies of the package, one with every choice tuple reversed, run in
+    # pure Python (NUMBA_DISABLE_JIT: nothing to compile), must give the same series bit for
+    # bit on settings that take every option's branches
+    import os
+    import re
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    src = Path(__file__).resolve().parents[1] / "src" / "gearwalk"
+    out = {}
+    for name, reverse in (("as_is", False), ("reversed", True)):
+        dest = tmp_path / name / "gearwalk"
+        shutil.copytree(src, dest, ignore=shutil.ignore_patterns("__pycache__"))
+        if reverse:
+            f = dest / "definitions" / "parameters.py"
+            text = f.read_text()
+
+            def flip(m):
+                items = [s.strip() for s in m.group(1).split(",") if s.strip()]
+                return f"choices=({', '.join(reversed(items))},)"
+            new = re.sub(r"choices=\(((?:\s*\"[a-z_0-9]+\",?)+)\s*\)", flip, text)
+            assert new != text
+            f.write_text(new)
+        env = {**os.environ, "NUMBA_DISABLE_JIT": "1", "PYTHONPATH": str(tmp_path / name),
+               "GEARWALK_CACHE_DIR": str(tmp_path / "cache")}
+        r = subprocess.run([sys.executable, "-c", REORDER], capture_output=True, text=True,
+                           env=env, timeout=900, cwd=tmp_path)
+        assert r.returncode == 0, r.stderr[-2000:]
+        out[name] = __import__("json").loads(r.stdout.strip().splitlines()[-1])
+    a, b = out["as_is"], out["reversed"]
+    assert a["choices"]["lag"] == ["pressure", "torque", "both"]
+    assert b["choices"]["lag"] == ["both", "torque", "pressure"]  # the copy was reordered
+    assert all(st == "t_max" for st, _ in a["runs"]), [st for st, _ in a["runs"]]
+    assert a["runs"] == b["runs"]

@@ -4,8 +4,20 @@ import numpy as np
 import pytest
 
 import gearwalk as gw
-from gearwalk.performance import (C_AL, C_ALHF, C_ALMAX, C_AMBHF, C_LAM, C_REL, C_SMEAN, C_TLAM,
-                                  C_TLIM, N_CRIT, criteria_kernel, settings_vector)
+from gearwalk.definitions.criteria import (
+    C_AL,
+    C_ALHF,
+    C_ALMAX,
+    C_AMBHF,
+    C_LAM,
+    C_REL,
+    C_SMEAN,
+    C_TLAM,
+    C_TLIM,
+    N_CRIT,
+    settings_vector,
+)
+from gearwalk.kernel.criteria import criteria_kernel
 
 
 @pytest.mark.parametrize("k", [3, 5, 8, 20, 100])
@@ -71,7 +83,7 @@ def test_baseline_criteria_against_table2_and_section_3_3():
     # the study model's baseline against the paper's model (Table 2; measured: x_f -4.6 %,
     # sigma_max -0.1 %, lambda_max -3.2 %, M_b_max -0.1 %) and the constraint references of
     # Section 3.3 (A_lambda_max -12 %, A_Mb_max -10 %), within what the report calls reproduced
-    from gearwalk.paper import REFERENCES, TABLE2
+    from gearwalk.definitions.paper import REFERENCES, TABLE2
 
     c = gw.criteria(gw.simulate())
     for k in ("x_f", "sigma_max", "lambda_max", "M_b_max"):

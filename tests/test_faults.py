@@ -9,11 +9,18 @@ import pandas as pd
 import pytest
 
 import gearwalk as gw
-from gearwalk.io import (OutputSpec, ResultFileError, read_json, set_job, verify_results,
-                         write_json, write_parquet)
-from gearwalk.optimisation import Problem, references_from
-from gearwalk.pareto import nsga2_constraints, run_nsga2
-from gearwalk.sampling import chunk_rows, gather_chunks
+from gearwalk.analysis.optimisation import Problem, references_from
+from gearwalk.analysis.pareto import nsga2_constraints, run_nsga2
+from gearwalk.analysis.sampling import chunk_rows, gather_chunks
+from gearwalk.io import (
+    OutputSpec,
+    ResultFileError,
+    read_json,
+    set_job,
+    verify_results,
+    write_json,
+    write_parquet,
+)
 
 
 def test_json_results_round_trip_and_carry_a_digest(tmp_path):

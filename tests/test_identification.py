@@ -9,11 +9,19 @@ import pandas as pd
 import pytest
 
 import gearwalk as gw
-from gearwalk.bounds import Bounds
-from gearwalk.gsa import saltelli_design, sobol_indices
-from gearwalk.identification import (Form, fixed_form, gather, identify, published_designs,
-                                     residual_table, score, statements_summary)
-from gearwalk.paper import PAPER
+from gearwalk.analysis.gsa import saltelli_design, sobol_indices
+from gearwalk.core.bounds import Bounds
+from gearwalk.definitions.paper import PAPER
+from gearwalk.identification import (
+    Form,
+    fixed_form,
+    gather,
+    identify,
+    published_designs,
+    residual_table,
+    score,
+    statements_summary,
+)
 
 
 def _table(z_design, lam_ours, lam_paper):

@@ -1,4 +1,4 @@
-"""The integrators (gearwalk.integrator): weights, order, the stiff slip mode, invariants, and
+"""The integrators (gearwalk.kernel.integrator): weights, order, the stiff slip mode, invariants, and
 agreement with a converged reference off the published designs (issue 19)."""
 
 import importlib.util
@@ -10,10 +10,11 @@ import pytest
 import yaml
 
 import gearwalk as gw
-from gearwalk import model
-from gearwalk.integrator import advance, etd_weights, integrator_setup, phi, substeps
-from gearwalk.parameters import INDEX, pack, resolve
-from gearwalk.config import study_model
+from gearwalk.app.config import study_model
+from gearwalk.definitions.parameters import INDEX, pack
+from gearwalk.kernel import model
+from gearwalk.kernel.integrator import advance, etd_weights, integrator_setup, phi, substeps
+from gearwalk.sets import resolve
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = study_model(yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["model"])

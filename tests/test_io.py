@@ -4,8 +4,15 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from gearwalk.io import (ResultFileError, atomic_path, read_json, read_metadata, read_parquet,
-                         write_json, write_parquet)
+from gearwalk.io import (
+    ResultFileError,
+    atomic_path,
+    read_json,
+    read_metadata,
+    read_parquet,
+    write_json,
+    write_parquet,
+)
 
 
 def test_round_trip_with_units_and_metadata(tmp_path):

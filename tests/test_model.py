@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from gearwalk import model
-from gearwalk.parameters import INDEX, RUNWAYS, pack, resolve
+from gearwalk.definitions.parameters import INDEX, RUNWAYS, pack
+from gearwalk.kernel import model
+from gearwalk.sets import resolve
 
 RUNWAY_DCB = RUNWAYS
 RUNWAY_SLOPE0 = {k: D * C * B for k, (D, C, B) in RUNWAYS.items()}
@@ -16,7 +17,7 @@ def _lagrange_residual(kappa):
 
     Built from T (A.2), V (A.3), R (A.4), the virtual work (A.6) and the
     kinematics (A.7)-(A.12), written out here with sympy and independently of
-    gearwalk.model (which is derived by hand in closed form).
+    gearwalk.kernel.model (which is derived by hand in closed form).
     """
     t = sp.Symbol("t")
     names = ["x_f", "z_f", "lam", "th_w", "s", "th_t"]

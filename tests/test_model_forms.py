@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 import gearwalk as gw
-from gearwalk.parameters import ParameterError, second_order_valve, resolve
+from gearwalk.definitions.parameters import ParameterError, second_order_valve
+from gearwalk.sets import resolve
 
 T_BRAKE = 1.0
 

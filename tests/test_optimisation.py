@@ -7,9 +7,9 @@ import pytest
 import yaml
 
 import gearwalk as gw
-from gearwalk.optimisation import FAILED, Problem, evaluate, optimise, references_from
-from gearwalk.pareto import nsga2_constraints, run_nsga2
-from gearwalk.config import study_model
+from gearwalk.analysis.optimisation import FAILED, Problem, evaluate, optimise, references_from
+from gearwalk.analysis.pareto import nsga2_constraints, run_nsga2
+from gearwalk.app.config import study_model
 
 # the study's (identified) model
 MODEL = study_model(yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "config.yaml")
@@ -116,7 +116,7 @@ def test_record_numbers_evaluations_on_and_takes_arrays_or_frames():
     # (batch_columns) records the same row as its DataFrame
     import pandas as pd
 
-    from gearwalk.optimisation import constraint_values, record
+    from gearwalk.analysis.optimisation import constraint_values, record
 
     refs = {"x_f0": 400.0, "lambda_max0": 0.1}
     pr = Problem({"K_p": [10.0, 2000.0]}, {}, refs,

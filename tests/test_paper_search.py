@@ -6,7 +6,13 @@ fminsearch's initial simplex and budget. No simulation: the merit's ``raw`` is r
 import numpy as np
 import pytest
 
-from gearwalk.paper_search import _Merit, fminsearch, mesh_scale, optimise_as_paper, patternsearch
+from gearwalk.analysis.paper_search import (
+    _Merit,
+    fminsearch,
+    mesh_scale,
+    optimise_as_paper,
+    patternsearch,
+)
 
 
 class Analytic(_Merit):

@@ -4,12 +4,12 @@ from pathlib import Path
 
 import pytest
 
-from gearwalk import readme
 from gearwalk.io import read_json
+from gearwalk.presentation import readme
 
 ROOT = Path(__file__).resolve().parents[1]
 SUMMARY = ROOT / "docs" / "study_summary.json"  # the paper study's summary, committed
-FILES = [ROOT / "README.md", ROOT / "docs" / "identification.md"]
+FILES = [ROOT / f for f in readme.FILES]
 
 
 @pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)

@@ -10,7 +10,7 @@ import sys
 import numpy as np
 import pytest
 
-from gearwalk.determinism import stable_ties
+from gearwalk.core.determinism import stable_ties
 from gearwalk.identification.fitting import GRID, basins, on_grid
 
 # another machine, as far as one machine can stand in for it: OpenBLAS's Sandybridge kernels
@@ -24,8 +24,8 @@ import json, sys
 import numpy as np
 import gearwalk as gw
 from gearwalk.identification import Form, identify
-from gearwalk.optimisation import Problem, references_from
-from gearwalk.pareto import nsga2_constraints, run_nsga2
+from gearwalk.analysis.optimisation import Problem, references_from
+from gearwalk.analysis.pareto import nsga2_constraints, run_nsga2
 
 out = {}
 form = Form.from_config("f", {"options": {"controller_start": "touchdown", "sigma_m": 0.15,
@@ -76,7 +76,7 @@ SORTS = r"""
 import json
 import numpy as np
 from pymoo.util.randomized_argsort import randomized_argsort
-from gearwalk.determinism import stable_ties
+from gearwalk.core.determinism import stable_ties
 
 rng = np.random.default_rng(0)
 cv = rng.integers(0, 3, 160).astype(float)  # constraint violations with ties (failed runs)

@@ -4,10 +4,19 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from gearwalk.bounds import Bounds
+from gearwalk.analysis.sampling import (
+    _anneal,
+    _anneal_setup,
+    _seed,
+    anneal,
+    chunk_rows,
+    design_metrics,
+    gather_chunks,
+    optimal_lhs,
+    random_lhs,
+)
+from gearwalk.core.bounds import Bounds
 from gearwalk.io import ResultFileError, write_parquet
-from gearwalk.sampling import (_anneal, _anneal_setup, _seed, anneal, chunk_rows, design_metrics,
-                               gather_chunks, optimal_lhs, random_lhs)
 
 RANGES = {"K_p": [10.0, 2000.0], "K_I": [0.0, 3000.0], "P_0": [0.0, 2.0]}
 
@@ -170,7 +179,7 @@ def test_latin_hypercube_gives_scipys_points(scramble):
     # so the seeded studies are those scipy's sampler gave
     from scipy.stats import qmc
 
-    from gearwalk.sampling import latin_hypercube
+    from gearwalk.analysis.sampling import latin_hypercube
 
     for n in (1, 2, 6, 24, 150):
         for d in (1, 6, 9):

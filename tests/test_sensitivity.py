@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from gearwalk.sensitivity import compare_with_paper, contributions
+from gearwalk.analysis.sensitivity import compare_with_paper, contributions
 
 RANGES = {"a": [0.0, 2.0], "b": [10.0, 20.0], "c": [-1.0, 1.0]}
 
@@ -58,7 +58,7 @@ def test_ranges_travel_in_the_metadata():
 
 def test_paper_comparison_values():
     # Table 3's nine parameters with a known answer: y = 3 z_K_p + z_k_lambda (75 / 25 %)
-    from gearwalk.paper import PAPER, TABLE3, TABLE3_RANGES
+    from gearwalk.definitions.paper import PAPER, TABLE3, TABLE3_RANGES
 
     rng = np.random.default_rng(3)
     df = pd.DataFrame({k: rng.uniform(lo, hi, 300) for k, (lo, hi) in TABLE3_RANGES.items()})
@@ -82,7 +82,7 @@ def test_paper_comparison_values():
 def test_paper_table3_as_typed():
     # every column of Table 3 sums to 100 % (its caption), within the rounding of the
     # published two decimals, and the average column is the mean of the five
-    from gearwalk.paper import TABLE3
+    from gearwalk.definitions.paper import TABLE3
 
     t = np.array(list(TABLE3.values()))
     np.testing.assert_allclose(t[:, :5].sum(axis=0), 100.0, atol=0.1)
@@ -90,7 +90,7 @@ def test_paper_table3_as_typed():
 
 
 def test_fit_r2_and_adjusted_r2_by_hand():
-    from gearwalk.sensitivity import _design_matrix, _fit
+    from gearwalk.analysis.sensitivity import _design_matrix, _fit
 
     rng = np.random.default_rng(4)
     x = rng.uniform(-1, 1, 40)
@@ -107,7 +107,7 @@ def test_fit_r2_and_adjusted_r2_by_hand():
 
 
 def test_quadratic_design_matrix_and_shares():
-    from gearwalk.sensitivity import _design_matrix, _shares
+    from gearwalk.analysis.sensitivity import _design_matrix, _shares
 
     Z = np.array([[0.5, -1.0], [2.0, 3.0]])
     A, owners = _design_matrix(Z, quadratic=True)
@@ -170,7 +170,7 @@ def test_bootstrap_interval_matches_the_regressions_standard_error():
 
 
 def _table3_frame(seed=3, fail=()):
-    from gearwalk.paper import TABLE3_RANGES
+    from gearwalk.definitions.paper import TABLE3_RANGES
 
     rng = np.random.default_rng(seed)
     df = pd.DataFrame({k: rng.uniform(lo, hi, 120) for k, (lo, hi) in TABLE3_RANGES.items()})
@@ -188,7 +188,7 @@ def _table3_frame(seed=3, fail=()):
 def test_compare_with_paper_summary_and_without_a_table3():
     from dataclasses import replace
 
-    from gearwalk.paper import PAPER
+    from gearwalk.definitions.paper import PAPER
 
     df, ranges = _table3_frame()
     r = contributions(df, ranges, model="linear", bootstrap=0)
@@ -239,7 +239,7 @@ def test_rank_correlation_is_scipys_spearman():
 
     from scipy.stats import spearmanr
 
-    from gearwalk.sensitivity import rank_correlation
+    from gearwalk.analysis.sensitivity import rank_correlation
 
     rng = np.random.default_rng(1)
     for t in range(400):

@@ -8,9 +8,10 @@ import pytest
 import yaml
 
 import gearwalk as gw
-from gearwalk import model
-from gearwalk.parameters import pack, resolve
-from gearwalk.config import study_model
+from gearwalk.app.config import study_model
+from gearwalk.definitions.parameters import pack
+from gearwalk.kernel import model
+from gearwalk.sets import resolve
 
 
 def test_static_equilibrium_without_braking():
@@ -203,7 +204,7 @@ def test_memo_serves_repeated_sets_with_the_simulated_criteria(tmp_path, monkeyp
 def test_legend_cover_counts_the_points_under_a_legend():
     import matplotlib.pyplot as plt
 
-    from gearwalk.plotting import legend_cover
+    from gearwalk.runplots import legend_cover
 
     x = np.linspace(0.0, 1.0, 2001)
     fig, ax = plt.subplots()
@@ -312,7 +313,7 @@ def test_fine_band_rule_takes_fewer_steps_at_the_same_accuracy():
 
 
 def test_unowned_view_shares_memory_and_needs_a_contiguous_array():
-    from gearwalk.simulation import _unowned
+    from gearwalk.kernel.loop import _unowned
 
     a = np.arange(6.0)
     v = _unowned(a)

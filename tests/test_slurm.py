@@ -28,9 +28,9 @@ from pathlib import Path
 import pandas as pd
 import pytest
 import yaml
+from slurm_cluster import ACCOUNT, PARTITION, Cluster, Unavailable, versions
 
 from gearwalk.io import read_parquet
-from slurm_cluster import ACCOUNT, PARTITION, Cluster, Unavailable, versions
 
 ROOT = Path(__file__).resolve().parents[1]
 PROFILE = ROOT / "workflow" / "profiles" / "slurm"

@@ -1,11 +1,16 @@
-"""Design under model uncertainty (gearwalk.uncertain) on two calibrations and two conditions."""
+"""Design under model uncertainty (gearwalk.analysis.uncertain) on two calibrations and two conditions."""
 
 import numpy as np
 import pytest
 
 import gearwalk as gw
-from gearwalk.uncertain import (UncertainProblem, designs_on_members, member_baselines,
-                                optimise_uncertain, price_table)
+from gearwalk.analysis.uncertain import (
+    UncertainProblem,
+    designs_on_members,
+    member_baselines,
+    optimise_uncertain,
+    price_table,
+)
 
 STUDY = gw.resolve({}, "identified")
 MEMBERS = [{"member": "study", "model": {**STUDY, "t_max": 60.0}},
@@ -74,7 +79,7 @@ def _price(meets, violation):
 
 
 def test_summary_picks_the_design_feasible_on_every_member():
-    from gearwalk.report import uncertain_summary
+    from gearwalk.presentation.prose import uncertain_summary
     text = " ".join(uncertain_summary(_price([3, 2, 3], [0.0, 0.17, 0.0]),
                                       {"members": ["a", "b", "c"], "conditions": [1, 2]}))
     assert "should take the uncertainty-robust optimum" in text
@@ -83,7 +88,7 @@ def test_summary_picks_the_design_feasible_on_every_member():
 
 
 def test_summary_says_when_no_optimised_design_is_feasible_everywhere():
-    from gearwalk.report import uncertain_summary
+    from gearwalk.presentation.prose import uncertain_summary
     text = " ".join(uncertain_summary(_price([3, 2, 2], [0.0, 0.17, 0.003]),
                                       {"members": ["a", "b", "c"], "conditions": [1, 2],
                                        "evaluations": 194}))
@@ -94,7 +99,7 @@ def test_summary_says_when_no_optimised_design_is_feasible_everywhere():
 
 
 def test_summary_does_not_offer_a_baseline_that_breaks_the_constraints():
-    from gearwalk.report import uncertain_summary
+    from gearwalk.presentation.prose import uncertain_summary
     price = _price([0, 2, 2], [0.0, 0.17, 0.003])
     price.loc[0, ["max_violation", "max_violation_at"]] = [5.19, "A_Mb_hf@2: m"]
     text = " ".join(uncertain_summary(price, {"members": ["a", "b", "c"], "conditions": [1, 2],

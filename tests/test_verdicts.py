@@ -10,13 +10,21 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from gearwalk.analysis.optimisation import FAILED, constraint_limit, constraint_values, record
+from gearwalk.analysis.robustness import pareto_pick
+from gearwalk.definitions.paper import (
+    OPTIMA,
+    PAPER,
+    REFERENCES,
+    TABLE2,
+    TABLE3,
+    TABLE3_TOP5,
+    TABLE7,
+)
 from gearwalk.identification.ranking import group_rows
-from gearwalk.optimisation import FAILED, constraint_limit, constraint_values, record
-from gearwalk.paper import OPTIMA, REFERENCES, TABLE2, TABLE3, TABLE3_TOP5, TABLE7, PAPER
-from gearwalk.report import spread_pick
-from gearwalk.verdicts import TOL, band_verdict as _verdict, group_verdicts, robustness_claims, verdicts
-from gearwalk.robustness import pareto_pick
-
+from gearwalk.presentation.prose import spread_pick
+from gearwalk.presentation.verdicts import TOL, group_verdicts, robustness_claims, verdicts
+from gearwalk.presentation.verdicts import band_verdict as _verdict
 
 # --- the paper's numbers as typed -----------------------------------------------------------
 
@@ -240,7 +248,7 @@ def test_verdicts_of_a_hand_made_study():
     (float("nan"), 1.0, None, "not")])
 def test_improvement_verdict_needs_the_absolute_and_the_relative_tolerance(ours, paper, case,
                                                                           expect):
-    from gearwalk.verdicts import improvement_verdict
+    from gearwalk.presentation.verdicts import improvement_verdict
 
     # reproduced: within 5 pp and 20 % of the published value; partly: within 15 pp and
     # 50 %, or the paper's conclusion holding (feedback: ours < 5 %; feedforward: >= 15 %)
@@ -258,7 +266,7 @@ def _long(table: dict) -> pd.DataFrame:
 
 
 def test_table3_verdicts_per_column():
-    from gearwalk.verdicts import table3_verdicts
+    from gearwalk.presentation.verdicts import table3_verdicts
 
     # the paper's own Table 3: every statement holds, every rank correlation is 1
     paper = {k: v[:5] for k, v in TABLE3.items()}
@@ -292,14 +300,14 @@ def test_table3_verdicts_per_column():
 
 
 def test_the_tally_counts_the_rows():
-    from gearwalk.verdicts import tally
+    from gearwalk.presentation.verdicts import tally
 
     rows = [{"verdict": v} for v in ("reproduced", "not", "partly", "reproduced")]
     assert tally(rows) == {"reproduced": 2, "partly": 1, "not": 1}
 
 
 def test_regime_faults_and_banner():
-    from gearwalk.verdicts import regime_banner, regime_faults
+    from gearwalk.presentation.verdicts import regime_banner, regime_faults
 
     good = {"torque_limited": 0.006, "releasing": 0.38, "sigma_mean": 0.150}
     assert regime_faults(good, 0.15) == []
@@ -454,7 +462,7 @@ def test_group_rows_in_full():
 
 
 def test_references_from_self_and_paper_by_hand():
-    from gearwalk.optimisation import references_from
+    from gearwalk.analysis.optimisation import references_from
 
     base = {"x_f": 465.8, "lambda_max": 0.0716, "A_lambda_max": 0.0202, "A_Mb_max": 5908.0,
             "status": "ok", "steps": 13207}
@@ -473,7 +481,7 @@ def test_references_from_self_and_paper_by_hand():
 
 
 def test_tables_4_to_7_share_one_sign_convention_for_x_f():
-    from gearwalk.paper import optimum_table, table7
+    from gearwalk.definitions.paper import optimum_table, table7
 
     base = {"x_f": 500.0, "lambda_max": 0.08}
     front = pd.DataFrame({"K_p": [1.0], "K_I": [1.0], "K_D": [1.0], "b": [10.0],
@@ -489,7 +497,7 @@ def test_tables_4_to_7_share_one_sign_convention_for_x_f():
 
 
 def test_elapsed_is_the_span_of_one_run_of_the_jobs():
-    from gearwalk.report import elapsed
+    from gearwalk.presentation.provenance import elapsed
 
     # two jobs side by side, then a third: from the first start to the last end
     assert elapsed([(0.0, 10.0), (2.0, 12.0), (12.5, 20.0)]) == 20.0

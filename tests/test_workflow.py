@@ -14,8 +14,8 @@ import pytest
 import yaml
 
 import gearwalk as gw
+from gearwalk.definitions.paper import TABLE7
 from gearwalk.io import read_parquet
-from gearwalk.paper import TABLE7
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
@@ -523,7 +523,7 @@ def test_study_your_own_aircraft_end_to_end(tmp_path):
     fitted_xf = float(resid[(resid["design"] == "baseline") & (resid["quantity"] == "x_f")]
                       ["ours"].iloc[0])
     from gearwalk import sets
-    from gearwalk.cli import main
+    from gearwalk.app.cli import main
 
     dest = sets._folder() / "my_aircraft_test_adopted.yaml"
     try:
@@ -560,7 +560,7 @@ def test_an_own_study_with_a_saturated_brake_is_bannered(tmp_path):
     base = json.loads((wd / "results_my_aircraft" / "validation" / "criteria.json")
                       .read_text())["criteria"]
     assert base["torque_limited"] > 0.9 and base["releasing"] < 0.02
-    from gearwalk.verdicts import regime_banner
+    from gearwalk.presentation.verdicts import regime_banner
 
     banner = regime_banner({"baseline": base, "baseline_params": {"sigma_m": 0.15},
                             "optima": {}, "identification": {}})

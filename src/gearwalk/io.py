@@ -30,7 +30,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from .errors import InputError
+from .core.errors import InputError
 
 META_KEY = b"gearwalk"
 MAX_NAME = 255  # bytes of a file name on the common file systems (ext4, xfs, btrfs, tmpfs)
@@ -56,7 +56,7 @@ def _digest(df: pd.DataFrame, meta: dict) -> str:
 
 
 def _version() -> str:
-    from . import __version__
+    from .core.version import __version__
 
     return __version__
 
@@ -178,6 +178,11 @@ def start_job(sm, name: str = "gearwalk") -> logging.Logger:
     logging (:func:`setup_logging` to the rule's log). Returns the logger."""
     set_job(sm.rule, dict(sm.output.items()), dict(sm.wildcards.items()),
             dict(sm.params.items()))
+    # a job draws into files: matplotlib's file backend (the library itself chooses none)
+    if "matplotlib" in sys.modules:
+        sys.modules["matplotlib"].use("Agg")
+    else:
+        os.environ["MPLBACKEND"] = "Agg"
     return setup_logging(sm.log[0] if len(sm.log) else None, name)
 
 
@@ -185,9 +190,9 @@ def write_parquet(df: pd.DataFrame, path, units: dict | None = None,
                   metadata: dict | None = None) -> None:
     """Write ``df`` to ``path`` with units and provenance in the schema metadata.
 
-    ``units`` add to (or override) the registry's (:data:`gearwalk.units.UNITS`).
+    ``units`` add to (or override) the registry's (:data:`gearwalk.definitions.units.UNITS`).
     """
-    from .units import units_of
+    from .definitions.units import units_of
 
     df = df.reset_index(drop=True)
     table = pa.Table.from_pandas(df, preserve_index=False)
@@ -206,7 +211,9 @@ def write_parquet(df: pd.DataFrame, path, units: dict | None = None,
 
 
 def read_parquet(path, verify: bool = True) -> pd.DataFrame:
-    """Read a Parquet file, verified; its gearwalk metadata is put in ``df.attrs``.
+    """Read a Parquet file, verified; its gearwalk metadata is put in
+    ``df.attrs["gearwalk"]`` (package, version, ``units`` of the columns, the job that wrote
+    it, what the stage adds), its keys also directly in ``df.attrs``.
 
     Raises
     ------
@@ -244,7 +251,8 @@ def read_parquet(path, verify: bool = True) -> pd.DataFrame:
     if verify and "digest" in meta and _digest(df, meta) != meta["digest"]:
         raise ResultFileError(f"{path}: content does not match its digest (the file is "
                               "corrupt or was changed after it was written)")
-    df.attrs.update(meta)
+    df.attrs.update(meta)  # (flat, as the stages read it)
+    df.attrs["gearwalk"] = dict(meta)  # and under one key: the documented place
     return df
 
 
@@ -550,10 +558,10 @@ def verify_results(folder, outputs, delete: bool = True) -> list[str]:
 
 
 def csv_units(columns) -> dict:
-    """Units of a CSV's columns: the registry's (:func:`gearwalk.units.units_of`), ``%`` for
+    """Units of a CSV's columns: the registry's (:func:`gearwalk.definitions.units.units_of`), ``%`` for
     ``*_pct``, and a known column's unit for its ``*_wet``, ``*_icy``, ``*_paper``,
     ``*_nominal`` variants."""
-    from .units import UNITS, units_of
+    from .definitions.units import UNITS, units_of
 
     out = units_of(columns)
     for c in columns:
@@ -657,7 +665,7 @@ def setup_logging(logfile=None, name="gearwalk") -> logging.Logger:
     logger.propagate = False
 
     def hook(kind, value, tb):
-        from .errors import interrupted, one_line
+        from .core.errors import interrupted, one_line
 
         if interrupted(value):  # Ctrl-C: the job's own rerun recovers, nothing to debug
             logger.error("interrupted")

@@ -25,9 +25,11 @@ from pathlib import Path
 
 import yaml
 
-from .parameters import PARAMETERS, ParameterError, check_value
+from .definitions import parameters as _parameters
+from .definitions.parameters import PARAMETERS, ParameterError, check_value
 
-__all__ = ["DEFAULT", "ParameterSet", "available", "load", "values", "read", "write"]
+__all__ = ["DEFAULT", "ParameterSet", "available", "load", "values", "read", "write",
+           "resolve", "study_model"]
 
 DEFAULT = "identified"
 _DIR = "parameter_sets"
@@ -126,3 +128,33 @@ def write(path, name: str, description: str, own: dict, sources: dict,
     path = Path(path)
     write_text(yaml.safe_dump(data, sort_keys=False, width=100), path)
     return path
+
+
+def resolve(overrides: dict | None = None, model: str | None = None) -> dict:
+    """Every parameter's value: the package's base values, the named set ``model`` (none:
+    the base values alone), then ``overrides``; validated
+    (:func:`gearwalk.definitions.parameters.resolve`).
+
+    Raises
+    ------
+    ParameterError
+        For an unknown set or parameter, a value out of its range, or an inconsistent set.
+    """
+    return _parameters.resolve(overrides, values(model) if model is not None else None)
+
+
+def study_model(model_cfg: dict | None) -> dict:
+    """A study config's ``model:`` section as one complete, resolved parameter dict.
+
+    ``preset`` names the parameter set (``null`` or absent: the package's base values, the
+    first study's); every other key overrides it. The result lists every parameter, so what
+    the stages receive through ``params:`` does not depend on a default anywhere else.
+
+    Raises
+    ------
+    ParameterError
+        Naming the faulty value (the config check prefixes ``model:``).
+    """
+    model_cfg = dict(model_cfg or {})
+    preset = model_cfg.pop("preset", None)
+    return resolve(model_cfg, preset)

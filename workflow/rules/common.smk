@@ -8,7 +8,7 @@ from pathlib import Path
 import yaml
 from snakemake.utils import min_version, validate
 
-from gearwalk.config import (
+from gearwalk.app.config import (
     ConfigError,
     check_baselines,
     check_config,

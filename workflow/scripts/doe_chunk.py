@@ -4,9 +4,9 @@ import time
 
 import pandas as pd
 
+from gearwalk.analysis.sampling import chunk_rows
+from gearwalk.definitions.parameters import resolve
 from gearwalk.io import read_parquet, start_job, write_parquet
-from gearwalk.parameters import resolve
-from gearwalk.sampling import chunk_rows
 from gearwalk.simulation import simulate_batch
 
 sm = snakemake  # noqa: F821

@@ -1,7 +1,7 @@
 """Gather the DOE chunks into one responses table, checked against the samples."""
 
+from gearwalk.analysis.sampling import gather_chunks
 from gearwalk.io import read_parquet, start_job, write_parquet
-from gearwalk.sampling import gather_chunks
 
 sm = snakemake  # noqa: F821
 log = start_job(sm)

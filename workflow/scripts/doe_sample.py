@@ -1,7 +1,7 @@
 """DOE sampling: an optimal Latin hypercube over the configured ranges."""
 
+from gearwalk.analysis.sampling import optimal_lhs
 from gearwalk.io import start_job, write_json, write_parquet
-from gearwalk.sampling import optimal_lhs
 
 sm = snakemake  # noqa: F821
 log = start_job(sm)

@@ -2,11 +2,11 @@
 
 import pandas as pd
 
+from gearwalk.analysis.optimisation import read_optimum
+from gearwalk.analysis.validation import read_baseline
+from gearwalk.definitions.paper import reference_from_input
 from gearwalk.io import read_parquet, start_job
-from gearwalk.optimisation import read_optimum
-from gearwalk.paper import reference_from_input
-from gearwalk.plotting import fig12, hypervolume_plot
-from gearwalk.validation import read_baseline
+from gearwalk.presentation.plotting import fig12, hypervolume_plot
 
 sm = snakemake  # noqa: F821
 log = start_job(sm)

@@ -2,10 +2,10 @@
 
 import pandas as pd
 
-from gearwalk.bounds import Bounds
-from gearwalk.gsa import agreement, sample_indices, sobol_indices
+from gearwalk.analysis.gsa import agreement, sample_indices, sobol_indices
+from gearwalk.core.bounds import Bounds
 from gearwalk.io import read_parquet, start_job, write_csv, write_json
-from gearwalk.plotting import gsa_figure
+from gearwalk.presentation.plotting import gsa_figure
 
 sm = snakemake  # noqa: F821
 log = start_job(sm)

@@ -1,7 +1,7 @@
 """Saltelli design for Sobol' indices over the DOE ranges."""
 
-from gearwalk.bounds import Bounds
-from gearwalk.gsa import saltelli_design
+from gearwalk.analysis.gsa import saltelli_design
+from gearwalk.core.bounds import Bounds
 from gearwalk.io import start_job, write_parquet
 
 sm = snakemake  # noqa: F821

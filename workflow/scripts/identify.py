@@ -3,10 +3,10 @@ model's own score, the chosen form as a parameter set file, Fig. "Table 7 trend"
 
 import pandas as pd
 
+from gearwalk.definitions.paper import reference_from_input
 from gearwalk.identification import evaluate_groups, gather, group_rows, parameter_set_of
 from gearwalk.io import read_json, start_job, write_csv, write_json
-from gearwalk.paper import reference_from_input
-from gearwalk.plotting import table7_trend
+from gearwalk.presentation.plotting import table7_trend
 
 sm = snakemake  # noqa: F821
 log = start_job(sm)

@@ -1,8 +1,8 @@
 """The paper's conclusions on each admissible calibration of the ensemble."""
 
+from gearwalk.definitions.paper import reference_from_input
 from gearwalk.identification import ensemble_study
 from gearwalk.io import read_json, start_job, write_csv
-from gearwalk.paper import reference_from_input
 
 sm = snakemake  # noqa: F821
 log = start_job(sm)

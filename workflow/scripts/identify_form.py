@@ -2,9 +2,9 @@
 
 import time
 
+from gearwalk.definitions.paper import reference_from_input
 from gearwalk.identification import Form, evaluate_groups, identify
 from gearwalk.io import start_job, write_csv, write_json, write_parquet
-from gearwalk.paper import reference_from_input
 
 sm = snakemake  # noqa: F821
 log = start_job(sm)

@@ -2,9 +2,9 @@
 
 import pandas as pd
 
+from gearwalk.definitions.paper import reference_from_input
 from gearwalk.identification import Form, refine_more, select_ensemble
 from gearwalk.io import read_json, read_parquet, start_job, write_json
-from gearwalk.paper import reference_from_input
 
 sm = snakemake  # noqa: F821
 log = start_job(sm)

@@ -1,9 +1,9 @@
 """Group A against group C: the trade-off form refitted with Table 3 in the objective."""
 
+from gearwalk.definitions.paper import reference_from_input
 from gearwalk.identification import Form, tradeoff
 from gearwalk.io import read_json, start_job, write_csv
-from gearwalk.paper import reference_from_input
-from gearwalk.plotting import tradeoff_figure
+from gearwalk.presentation.plotting import tradeoff_figure
 
 sm = snakemake  # noqa: F821
 log = start_job(sm)

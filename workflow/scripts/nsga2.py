@@ -2,19 +2,19 @@
 
 from pathlib import Path
 
-from gearwalk.errors import InputError
-from gearwalk.io import start_job, write_csv, write_parquet
-from gearwalk.optimisation import Problem, read_optimum, references_from
-from gearwalk.paper import reference_from_input, table7
-from gearwalk.parameters import resolve
-from gearwalk.pareto import (
+from gearwalk.analysis.optimisation import Problem, read_optimum, references_from
+from gearwalk.analysis.pareto import (
     NSGA2_CONSTRAINTS,
     check_x_f_limit,
     nsga2_constraints,
     require_front,
     run_nsga2,
 )
-from gearwalk.validation import read_baseline
+from gearwalk.analysis.validation import read_baseline
+from gearwalk.core.errors import InputError
+from gearwalk.definitions.paper import reference_from_input, table7
+from gearwalk.definitions.parameters import resolve
+from gearwalk.io import start_job, write_csv, write_parquet
 
 sm = snakemake  # noqa: F821
 log = start_job(sm)

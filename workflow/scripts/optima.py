@@ -5,11 +5,11 @@ paper's published designs run on this model, each also on the wet and icy runway
 import pandas as pd
 
 from gearwalk import simulate, simulate_batch
+from gearwalk.analysis.optimisation import optimum_flags, read_optimum
+from gearwalk.analysis.validation import read_baseline
+from gearwalk.definitions.paper import optimum_table, reference_from_input
 from gearwalk.io import read_json, start_job, write_csv, write_parquet
-from gearwalk.optimisation import optimum_flags, read_optimum
-from gearwalk.paper import optimum_table, reference_from_input
-from gearwalk.plotting import fig8
-from gearwalk.validation import read_baseline
+from gearwalk.presentation.plotting import fig8
 
 sm = snakemake  # noqa: F821
 log = start_job(sm)

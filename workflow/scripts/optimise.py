@@ -2,11 +2,16 @@
 
 from dataclasses import replace
 
+from gearwalk.analysis.optimisation import (
+                            optimise,
+                            problem_from_case,
+                            references_from,
+                            start_values,
+)
+from gearwalk.analysis.validation import read_baseline
+from gearwalk.definitions.paper import optimum_table, reference_from_input
+from gearwalk.definitions.parameters import resolve
 from gearwalk.io import start_job, write_csv, write_parquet
-from gearwalk.optimisation import optimise, problem_from_case, references_from, start_values
-from gearwalk.paper import optimum_table, reference_from_input
-from gearwalk.parameters import resolve
-from gearwalk.validation import read_baseline
 
 sm = snakemake  # noqa: F821
 log = start_job(sm)

@@ -1,14 +1,14 @@
 """One single-objective case with the paper's optimiser (MATLAB's patternsearch, then
 fminsearch, emulated): each constraint handling of the config, from the one start."""
 
-from gearwalk.io import start_job, write_json, write_parquet
-from gearwalk.optimisation import problem_from_case, references_from, start_values
-from gearwalk.paper import reference_from_input
-from gearwalk.paper_search import optimise_as_paper
-from gearwalk.parameters import resolve
-from gearwalk.validation import read_baseline
-
 import pandas as pd
+
+from gearwalk.analysis.optimisation import problem_from_case, references_from, start_values
+from gearwalk.analysis.paper_search import optimise_as_paper
+from gearwalk.analysis.validation import read_baseline
+from gearwalk.definitions.paper import reference_from_input
+from gearwalk.definitions.parameters import resolve
+from gearwalk.io import start_job, write_json, write_parquet
 
 sm = snakemake  # noqa: F821
 log = start_job(sm)

@@ -2,16 +2,16 @@
 
 from pathlib import Path
 
-from gearwalk.errors import InputError
+from gearwalk.analysis.optimisation import references_from
+from gearwalk.analysis.pareto import check_x_f_limit, require_front, run_nsga2
+from gearwalk.analysis.robust import RobustProblem, condition_name, on_conditions, picks_table
+from gearwalk.analysis.robustness import pareto_pick
+from gearwalk.analysis.validation import read_baseline
+from gearwalk.core.errors import InputError
+from gearwalk.definitions.paper import reference_from_input
+from gearwalk.definitions.parameters import resolve
 from gearwalk.io import read_parquet, start_job, write_csv, write_parquet
-from gearwalk.optimisation import references_from
-from gearwalk.paper import reference_from_input
-from gearwalk.pareto import check_x_f_limit, require_front, run_nsga2
-from gearwalk.parameters import resolve
-from gearwalk.plotting import robust_figure
-from gearwalk.robust import RobustProblem, condition_name, on_conditions, picks_table
-from gearwalk.robustness import pareto_pick
-from gearwalk.validation import read_baseline
+from gearwalk.presentation.plotting import robust_figure
 
 sm = snakemake  # noqa: F821
 log = start_job(sm)

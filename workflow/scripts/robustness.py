@@ -1,12 +1,12 @@
 """Robustness grid (Section 5.1.5): designs x runways x sink speeds, Figs. 9 and 10."""
 
-from gearwalk.errors import InputError
+from gearwalk.analysis.optimisation import read_optimum, references_from
+from gearwalk.analysis.robustness import grid, heatmap_table, pareto_pick, sweeps
+from gearwalk.analysis.validation import read_baseline
+from gearwalk.core.errors import InputError
+from gearwalk.definitions.paper import reference_from_input
 from gearwalk.io import read_metadata, read_parquet, start_job, write_csv, write_parquet
-from gearwalk.optimisation import read_optimum, references_from
-from gearwalk.paper import reference_from_input
-from gearwalk.plotting import fig9, fig10, heatmap
-from gearwalk.robustness import grid, pareto_pick, sweeps
-from gearwalk.validation import read_baseline
+from gearwalk.presentation.plotting import fig9, fig10, heatmap
 
 sm = snakemake  # noqa: F821
 log = start_job(sm)
@@ -30,6 +30,8 @@ write_parquet(table, sm.output.grid,
               metadata={"stage": "robustness", "designs": designs, "references": refs})
 series = sweeps(fd, designs[fd], r["runways"], r["sink_speeds"], sm.params.model)
 write_parquet(series, sm.output.series, metadata={"stage": "robustness", "design": fd})
-write_csv(heatmap(table, sm.output.heatmap), sm.output.heatmap_csv, float_format="%.6g")
+cells = heatmap_table(table)
+heatmap(cells, sm.output.heatmap)
+write_csv(cells, sm.output.heatmap_csv, float_format="%.6g")
 fig9(series[series["sweep"] == "runway"], sm.output.fig9, design=fd)
 fig10(series[series["sweep"] == "sink_speed"], sm.output.fig10, design=fd)

@@ -2,10 +2,10 @@
 
 import pandas as pd
 
+from gearwalk.analysis.sensitivity import compare_with_paper, contributions
+from gearwalk.definitions.paper import reference_from_input
 from gearwalk.io import read_parquet, start_job, write_csv, write_json
-from gearwalk.plotting import pareto_of_effects
-from gearwalk.paper import reference_from_input
-from gearwalk.sensitivity import compare_with_paper, contributions
+from gearwalk.presentation.plotting import pareto_of_effects
 
 sm = snakemake  # noqa: F821
 log = start_job(sm)

@@ -2,18 +2,23 @@
 admissible calibration and operating condition, single- and two-objective, against the
 nominal and the runway-robust picks."""
 
-import pandas as pd
-
 from pathlib import Path
 
-from gearwalk.errors import InputError
+import pandas as pd
+
+from gearwalk.analysis.optimisation import PAPER_CONSTRAINTS, read_optimum
+from gearwalk.analysis.pareto import NSGA2_CONSTRAINTS, run_nsga2
+from gearwalk.analysis.robust import condition_name
+from gearwalk.analysis.uncertain import (
+    UncertainProblem,
+    designs_on_members,
+    member_baselines,
+    optimise_uncertain,
+    price_table,
+)
+from gearwalk.core.errors import InputError
 from gearwalk.io import read_json, read_parquet, start_job, write_csv, write_json, write_parquet
-from gearwalk.optimisation import PAPER_CONSTRAINTS, read_optimum
-from gearwalk.pareto import NSGA2_CONSTRAINTS, run_nsga2
-from gearwalk.plotting import uncertain_figure
-from gearwalk.robust import condition_name
-from gearwalk.uncertain import (UncertainProblem, designs_on_members, member_baselines,
-                                optimise_uncertain, price_table)
+from gearwalk.presentation.plotting import uncertain_figure
 
 sm = snakemake  # noqa: F821
 log = start_job(sm)

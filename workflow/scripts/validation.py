@@ -1,9 +1,9 @@
 """Validation stage: baseline run, Table 2 comparison, Figs. 4 and 6."""
 
+from gearwalk.analysis.validation import run_baseline, table2
+from gearwalk.definitions.paper import reference_from_input
 from gearwalk.io import start_job, write_csv, write_parquet
-from gearwalk.plotting import fig4, fig6
-from gearwalk.paper import reference_from_input
-from gearwalk.validation import run_baseline, table2
+from gearwalk.runplots import fig4, fig6
 
 sm = snakemake  # noqa: F821
 log = start_job(sm)

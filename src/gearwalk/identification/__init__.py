@@ -1,6 +1,6 @@
 """Identification of the unpublished model parts from all of the paper's evidence.
 
-A *form* is a choice of the model-form options (:mod:`gearwalk.parameters`, e.g.
+A *form* is a choice of the model-form options (:mod:`gearwalk.definitions.parameters`, e.g.
 ``controller_start``, ``lag``, ``b_scale``, integrator limits) with some unpublished values
 fixed and others free within physically argued bounds. A form is fitted (:func:`identify`)
 and then scored on four groups of the paper's evidence, each reported on its own:
@@ -27,10 +27,27 @@ from .ensemble import EnsembleStudy, ensemble_study, select_ensemble
 from .fitting import identify, refine_more, tradeoff
 from .forms import Form, FormResult, fixed_form, fixed_inertias
 from .ranking import Gathered, gather, group_rows, parameter_set_of
-from .scoring import (GROUP_LIMITS, evaluate_groups, evaluate_values, fig6_evidence,
-                      groups_met, score, statements_summary, table3_evidence)
-from .targets import (DEFAULT_TOLERANCES, FAILED_J, RATIO_PAPER, SECTION33, SECTION514,
-                      TABLE2_QUANTITIES, published_designs, residual_table, secondary_table)
+from .scoring import (
+           GROUP_LIMITS,
+           evaluate_groups,
+           evaluate_values,
+           fig6_evidence,
+           groups_met,
+           score,
+           statements_summary,
+           table3_evidence,
+)
+from .targets import (
+           DEFAULT_TOLERANCES,
+           FAILED_J,
+           RATIO_PAPER,
+           SECTION33,
+           SECTION514,
+           TABLE2_QUANTITIES,
+           published_designs,
+           residual_table,
+           secondary_table,
+)
 
 __all__ = ["published_designs", "DEFAULT_TOLERANCES", "Form", "FormResult", "score",
            "residual_table", "secondary_table", "identify", "evaluate_values", "FAILED_J",

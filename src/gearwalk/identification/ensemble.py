@@ -8,8 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ..paper import PAPER, Reference
-from ..parameters import resolve
+from ..definitions.paper import PAPER, Reference
+from ..definitions.parameters import resolve
 from ..simulation import simulate_batch
 from .forms import fixed_form
 from .scoring import evaluate_values
@@ -135,7 +135,12 @@ def ensemble_study(members: list, cases: dict, settings: dict, references: str =
     -------
     EnsembleStudy
     """
-    from ..optimisation import optimise, problem_from_case, references_from, start_values
+    from ..analysis.optimisation import (
+        optimise,
+        problem_from_case,
+        references_from,
+        start_values,
+    )
 
     designs = published_designs(reference)
     mrows, drows, crows = [], [], []

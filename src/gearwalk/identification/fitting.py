@@ -15,10 +15,10 @@ import logging
 import numpy as np
 import pandas as pd
 
-from ..errors import InputError
-from ..paper import PAPER, Reference
-from ..progress import Progress
-from ..sampling import latin_hypercube
+from ..analysis.sampling import latin_hypercube
+from ..core.errors import InputError
+from ..core.progress import Progress
+from ..definitions.paper import PAPER, Reference
 from .forms import Form, FormResult
 from .scoring import evaluate_values
 from .targets import FAILED_J, TABLE2_QUANTITIES, published_designs
@@ -376,7 +376,7 @@ def tradeoff(form: Form, start: dict, parameter: str, values, max_iterations: in
     ``meets_A``, the statements met, the fitted values, and group C (``gains_lambda``, the
     gains' share of ``lambda_max`` [%], and each column's Spearman).
     """
-    from ..bounds import Bounds
+    from ..core.bounds import Bounds
     from .scoring import statements_summary, table3_evidence
 
     if parameter not in form.free.names:

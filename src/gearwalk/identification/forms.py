@@ -6,7 +6,8 @@ from dataclasses import dataclass, field
 
 import pandas as pd
 
-from ..bounds import Bounds
+from ..core.bounds import Bounds
+
 
 def fixed_inertias(params: dict) -> dict:
     """Geometric estimates of the unpublished inertias ``J1``, ``J2``, ``J_wl`` [kg*m^2].

@@ -7,10 +7,11 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ..paper import PAPER, Reference
+from ..definitions.paper import PAPER, Reference
 from ..sets import ParameterSet
 from .forms import fixed_form
 from .scoring import GROUP_LIMITS, evaluate_values
+
 
 @dataclass
 class Gathered:

@@ -17,8 +17,8 @@
   walk's frequency falling with time (its amplitude-weighted mean frequency below 15 Hz).
 
 scipy.stats is not imported here (Spearman's rho is
-:func:`gearwalk.sensitivity.rank_correlation`, the Latin hypercubes
-:func:`gearwalk.sampling.latin_hypercube`, both held to scipy's by the tests): the workflow's
+:func:`gearwalk.analysis.sensitivity.rank_correlation`, the Latin hypercubes
+:func:`gearwalk.analysis.sampling.latin_hypercube`, both held to scipy's by the tests): the workflow's
 config check imports this package (the limits of group B) whenever Snakemake reads the
 Snakefile, and scipy.stats alone took 1.5-2.5 s of every ``snakemake`` call, dry runs too,
 and 1-1.5 s of each identification job's start-up.
@@ -29,13 +29,19 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..sampling import latin_hypercube
-from ..sensitivity import rank_correlation
+from ..analysis.sampling import latin_hypercube
+from ..analysis.sensitivity import rank_correlation
+from ..definitions.paper import PAPER, Reference
 from ..simulation import simulate_batch
 from .forms import Form, fixed_form
-from .targets import (DEFAULT_TOLERANCES, FAILED_J, TABLE2_QUANTITIES, published_designs,
-                      residual_table, secondary_table)
-from ..paper import PAPER, Reference
+from .targets import (
+    DEFAULT_TOLERANCES,
+    FAILED_J,
+    TABLE2_QUANTITIES,
+    published_designs,
+    residual_table,
+    secondary_table,
+)
 
 
 def score(res: pd.DataFrame, tolerances=None, subset=None, secondary=None,
@@ -219,11 +225,11 @@ def table3_evidence(model: dict, ranges: dict | None = None, n: int = 120, seed:
     model : dict
         The candidate model (overrides over the package base).
     ranges : dict, optional
-        Table 3's ranges (default :data:`gearwalk.paper.TABLE3_RANGES`).
+        Table 3's ranges (default :data:`gearwalk.definitions.paper.TABLE3_RANGES`).
     n, seed : int
         The design's size and seed (ignored with ``samples``).
     regression : {'linear', 'quadratic', 'auto'}
-        The response surface of :func:`gearwalk.sensitivity.contributions`.
+        The response surface of :func:`gearwalk.analysis.sensitivity.contributions`.
     samples : DataFrame, optional
         A given design (e.g. the DOE's) instead of a reduced one.
 
@@ -235,8 +241,8 @@ def table3_evidence(model: dict, ranges: dict | None = None, n: int = 120, seed:
         ``min_spearman``, ``meets`` (every column's Spearman at least ``c_spearman``); empty
         ``spearman`` when the reference has no Table 3.
     """
-    from ..paper import TABLE3_RANGES, TABLE3_RESPONSES
-    from ..sensitivity import contributions
+    from ..analysis.sensitivity import contributions
+    from ..definitions.paper import TABLE3_RANGES, TABLE3_RESPONSES
 
     lim = {**GROUP_LIMITS, **(limits or {})}
     ranges = {k: tuple(v) for k, v in (ranges or TABLE3_RANGES).items()}
@@ -292,7 +298,7 @@ def fig6_evidence(series: pd.DataFrame, reference: Reference = PAPER, limits=Non
         statement: met or not, with the numbers) and ``meets`` (all of them); empty checks
         when the reference is not the paper (Fig. 6 is the paper's).
     """
-    from ..paper import FIG6
+    from ..definitions.paper import FIG6
 
     lim = {**GROUP_LIMITS, **(limits or {})}
     t = series["t"].to_numpy()

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..paper import PAPER, TABLE7, Reference
+from ..definitions.paper import PAPER, TABLE7, Reference
 
 FAILED_J = 1.0e3
 TABLE2_QUANTITIES = ("x_f", "sigma_max", "lambda_max", "M_b_max")
@@ -34,7 +34,7 @@ def published_designs(reference: Reference = PAPER) -> list[dict]:
     Parameters
     ----------
     reference : Reference
-        Where the targets come from (:data:`gearwalk.paper.PAPER`, or a user's data).
+        Where the targets come from (:data:`gearwalk.definitions.paper.PAPER`, or a user's data).
 
     Returns
     -------

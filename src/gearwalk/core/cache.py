@@ -1,0 +1,61 @@
+"""Numba's on-disk cache, keyed by the package's own source.
+
+Numba invalidates a cached function only when *its own* file changes, not when
+a function it calls from another module does. The package therefore points
+numba at a cache folder named after a hash of all of its ``.py`` files (set
+before any kernel is compiled), so an edit anywhere recompiles everything once
+and stale machine code is never loaded. ``GEARWALK_CACHE_DIR`` overrides the
+parent folder (default ``~/.cache/gearwalk``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+
+
+def configure() -> Path:
+    """Point numba's cache at the folder for this source tree and return it."""
+    import numba
+
+    here = Path(__file__).resolve().parents[1]  # the package (gearwalk/), every sub-package
+    h = hashlib.sha1()
+    for f in sorted(here.rglob("*.py")):
+        h.update(str(f.relative_to(here)).encode())
+        h.update(f.read_bytes())
+    h.update(numba.__version__.encode())
+    root = Path(os.environ.get("GEARWALK_CACHE_DIR", Path.home() / ".cache" / "gearwalk"))
+    path = root / f"numba-{h.hexdigest()[:16]}"
+    numba.config.CACHE_DIR = str(path)
+    return path
+
+
+def source_digest() -> str:
+    """SHA-1 of every ``.py`` file of the package (subpackages included): what a result made
+    by this code is stamped with (e.g. a checkpoint, which an edit of the code invalidates)."""
+    here = Path(__file__).resolve().parents[1]
+    h = hashlib.sha1()
+    for f in sorted(here.rglob("*.py")):
+        h.update(str(f.relative_to(here)).encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()
+
+
+# numba's compile options for every compiled function of the package: cached on disk, and
+# NumPy's error model (a division by zero gives inf or nan, which the kernel's divergence
+# checks record, instead of a zero test before every division: see gearwalk.simulation)
+JIT_OPTIONS = {"cache": True, "error_model": "numpy"}
+
+
+def njit(*args, **kwargs):
+    """``numba.njit`` with :data:`JIT_OPTIONS` (options given here are added to them):
+    ``@njit`` or ``@njit(inline="always")``."""
+    import numba
+
+    return numba.njit(*args, **{**JIT_OPTIONS, **kwargs})
+
+
+CACHE_DIR = configure()
+# no compiled code cached for this source yet: the first simulation compiles (about 10 s)
+COLD = not (CACHE_DIR.is_dir() and any(CACHE_DIR.rglob("*.nbi")))
