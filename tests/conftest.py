@@ -41,14 +41,20 @@ def study(tmp_path_factory):
 
 
 # the kind of each test file (pyproject.toml registers the markers): unit files simulate no
-# landing; workflow files run Snakemake; the rest are integration tests (they simulate)
+# landing (the known-answer files, tests/test_known_answers_*.py, included: a stand-in
+# simulator where a function runs landings); workflow files run Snakemake; the rest are
+# integration tests (they simulate)
 UNIT = {"test_architecture.py", "test_verdicts.py", "test_readme.py", "test_io.py",
         "test_sensitivity.py", "test_control.py", "test_model.py", "test_sampling.py"}
 WORKFLOW = {"test_workflow.py", "test_slurm.py"}
 
 
+def _is_unit(name: str) -> bool:
+    return name in UNIT or name.startswith("test_known_answers_")
+
+
 def pytest_collection_modifyitems(config, items):
     for item in items:
         name = item.path.name
-        kind = "unit" if name in UNIT else "workflow" if name in WORKFLOW else "integration"
+        kind = "unit" if _is_unit(name) else "workflow" if name in WORKFLOW else "integration"
         item.add_marker(getattr(pytest.mark, kind))
