@@ -1,5 +1,6 @@
 # gearwalk study configuration (the paper's study at full size).
-# Units: SI, pressures in MPa; see README "Parameters". Write floats with a dot and a
+# Units: SI, pressures in MPa; every parameter with its unit and allowed range:
+# docs/parameters.md (or python -m gearwalk params). Write floats with a dot and a
 # signed exponent (1.0e-3, 1.746e+6): YAML 1.1 reads 1e-3 as a string.
 
 results_dir: results  # every output goes under this folder (a trial config has its own)
@@ -39,8 +40,8 @@ criteria:
   sigma_window: 2.0
 
 # Identification: the unpublished parts and the model-form options, fitted to the paper's
-# evidence and scored on four groups of it, each reported on its own (README,
-# Identification): A, the 28 design -> response targets of Tables 2 and 4-7 and the Table 7
+# evidence and scored on four groups of it, each reported on its own
+# (docs/identification.md): A, the 28 design -> response targets of Tables 2 and 4-7 and the Table 7
 # trend; B, the 50 statements (Section 3.3's references, Section 5.1.4's amplitudes, every
 # published design feasible); C, Table 3 (contributions from a reduced Latin hypercube on the
 # candidate, per-column Spearman against the paper's); D, Fig. 6 (the baseline's dominant

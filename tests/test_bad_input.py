@@ -19,7 +19,7 @@ import yaml
 import gearwalk as gw
 from gearwalk.app.config import ConfigError, check_config
 from gearwalk.definitions.parameters import ParameterError
-from gearwalk.io import ResultFileError, read_parquet, write_parquet
+from gearwalk.io import ResultFileError, read_parquet, write_csv, write_json, write_parquet
 from gearwalk.sets import resolve
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -342,18 +342,30 @@ def test_simulate_refuses_bad_outputs_before_simulating(tmp_path, kind):
 
 
 @pytest.mark.parametrize("kind", ["csv", "json", "truncated", "flipped", "empty", "directory",
-                                  "bad_metadata", "devnull", "missing"])
+                                  "bad_metadata", "devnull", "missing", "csv_binary",
+                                  "json_truncated", "json_edited", "csv_units_corrupt"])
 def test_inspect_gives_a_one_line_error(tmp_path, kind):
     good = tmp_path / "good.parquet"
     write_parquet(pd.DataFrame({"x_f": [481.5, 492.25]}), good)
     data = good.read_bytes()
     target = tmp_path / f"{kind}.parquet"
-    if kind == "csv":
-        target = tmp_path / "a.csv"
+    if kind == "csv":  # a CSV named .parquet is read as Parquet: the error says so
         target.write_text("a,b\n1,2\n")
     elif kind == "json":
-        target = tmp_path / "a.json"
         target.write_text('{"a": 1}')
+    elif kind == "csv_binary":
+        target = tmp_path / "a.csv"
+        target.write_bytes(b"\x00\xff\xfe" + data[:40])
+    elif kind in ("json_truncated", "json_edited"):
+        target = tmp_path / "a.json"
+        write_json({"lambda_max": 0.0615, "x_f": 481.5}, target)
+        text = target.read_text()
+        target.write_text(text[: len(text) // 2] if kind == "json_truncated"
+                          else text.replace("481.5", "481.6"))
+    elif kind == "csv_units_corrupt":
+        target = tmp_path / "a.csv"
+        write_csv(pd.DataFrame({"x_f": [481.5]}), target, index=False)
+        target.with_suffix(".units.json").write_text('{"x_f": "m"')
     elif kind == "truncated":
         target.write_bytes(data[: len(data) // 2])
     elif kind == "flipped":

@@ -73,6 +73,40 @@ def test_cli_params_not_a_file_and_unverified_parquet(tmp_path):
     assert set(tmp_path.iterdir()) == {fifo, plain}  # nothing else written
 
 
+def test_cli_inspect_reads_every_kind_of_result(tmp_path):
+    """``inspect`` names the kind of a CSV (with its units file and its provenance), a JSON
+    result and a units file, and says when a CSV was edited after it was written."""
+    import pandas as pd
+
+    from gearwalk.io import write_csv, write_json
+
+    csv, js = tmp_path / "table2.csv", tmp_path / "summary.json"
+    write_csv(pd.DataFrame({"K_p": [105.0, 110.0], "x_f": [481.5, 492.0]}), csv, index=False)
+    write_json({"lambda_max": 0.0615, "cases": ["a", "b"]}, js)
+    r = run("inspect", str(csv))
+    assert r.returncode == 0, r.stderr
+    assert "CSV table, 2 rows x 2 columns; units from table2.units.json" in r.stdout
+    assert "verified: its bytes match" in r.stdout
+    assert [ln.split() for ln in r.stdout.splitlines() if ln.startswith("  K_p")][0][-1] == "MPa"
+    assert [ln.split() for ln in r.stdout.splitlines() if ln.startswith("  x_f ")][0][-1] == "m"
+    r = run("inspect", str(js))
+    assert r.returncode == 0, r.stderr
+    assert "JSON result, 2 keys" in r.stdout and "content matches its digest" in r.stdout
+    assert "lambda_max: 0.0615" in r.stdout
+    r = run("inspect", str(tmp_path / "table2.units.json"))
+    assert r.returncode == 0 and "the units of table2.csv" in r.stdout and '"MPa"' in r.stdout
+    csv.write_text(csv.read_text().replace("481.5", "481.6"))
+    r = run("inspect", str(csv))
+    assert r.returncode == 0 and "CHANGED: its bytes do not match" in r.stdout
+    plain = tmp_path / "plain.csv"
+    plain.write_text("a,b\n1,2\n")
+    r = run("inspect", str(plain))
+    assert r.returncode == 0 and "UNVERIFIED: no provenance file" in r.stdout
+    r = subprocess.run(f"{sys.executable} -m gearwalk inspect {csv} | head -1", shell=True,
+                       capture_output=True, text=True)
+    assert r.stderr == "" and r.stdout.startswith(str(csv))  # a closed pipe is no error
+
+
 def _merged(*names):
     cfg = {}
     for n in names:
@@ -226,3 +260,16 @@ def test_reading_the_snakefile_imports_no_scipy_stats_nor_matplotlib():
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip() == "", f"imported while reading the Snakefile: {r.stdout.strip()}"
+
+
+def test_cli_help_is_plain_text_and_lists_every_command():
+    r = run("--help")
+    assert r.returncode == 0
+    names = ("simulate", "compare", "params", "sets", "adopt-set", "inspect", "readme")
+    listed = [ln.split()[0] for ln in r.stdout.split("commands:")[1].splitlines()[2:]
+              if ln.startswith("    ") and not ln.startswith("      ")]
+    assert sorted(listed) == sorted(names), listed
+    assert "``" not in r.stdout and ":func:" not in r.stdout
+    for name in names:
+        r = run(name, "--help")
+        assert r.returncode == 0 and "``" not in r.stdout, name

@@ -339,3 +339,25 @@ def test_user_api_repr_plot_and_batch_inputs(tmp_path):
     assert df["x_f"].iloc[1] == single["x_f"]  # the row is the run it names
     plain = gw.simulate_batch([{"K_p": 800.0}], with_inputs=False)
     assert plain.columns[0] == "x_f"
+
+
+def test_a_second_checkout_is_cold_although_the_cache_folder_exists(tmp_path):
+    """Numba files machine code per source folder: a cache folder filled by one checkout
+    holds nothing for another, which compiles again, so the notice must show there too
+    (issue 37: a silent 52 s first run)."""
+    from numba.core.caching import _CacheLocator
+
+    from gearwalk.core import cache
+
+    loop = Path(cache.__file__).resolve().parents[1] / "kernel" / "loop.py"
+    assert cache.is_cold(tmp_path)  # empty
+    other = tmp_path / _CacheLocator.get_suitable_cache_subpath("/elsewhere/gearwalk/kernel/loop.py")
+    other.mkdir(parents=True)
+    (other / "loop.run_packed-203.py311.nbi").write_bytes(b"")
+    assert cache.is_cold(tmp_path)  # another checkout's machine code only
+    mine = tmp_path / _CacheLocator.get_suitable_cache_subpath(str(loop))
+    mine.mkdir(parents=True)
+    (mine / "control.pid_setup-121.py311.nbi").write_bytes(b"")
+    assert cache.is_cold(tmp_path)  # this checkout's, but not the time loop's
+    (mine / "loop.run_packed-203.py311.nbi").write_bytes(b"")
+    assert not cache.is_cold(tmp_path)

@@ -83,6 +83,8 @@ def cluster_cmd(wd, *args):
             "--slurm-status-command", "squeue",
             # the first status check 3 s after a submission, not 40 (the jobs are short)
             "--slurm-init-seconds-before-status-checks", "3",
+            # and every 2 s after, not 10: a chain of short jobs waited ~5 s per link
+            "--seconds-between-status-checks", "2",
             "--slurm-keep-successful-logs"]
 
 

@@ -329,20 +329,42 @@ def test_report_renders_in_a_real_browser(study):
         " { if (getComputedStyle(q).overflowX == 'auto') boxed = true; }"
         " const r = e.getBoundingClientRect(); if (r.right > 1400.5 && !boxed) w.push("
         " (e.id || e.tagName) + ':' + Math.round(r.right)); });"
+        " const t = document.createTreeWalker(document.body, NodeFilter.SHOW_TEXT); let n;"
+        " while ((n = t.nextNode())) { if (n.parentElement.closest('svg, script, style')) continue;"
+        " const g = document.createRange(); g.selectNodeContents(n);"
+        " const b = g.getBoundingClientRect(); let boxed = false;"
+        " for (let q = n.parentElement; q; q = q.parentElement)"
+        " { if (getComputedStyle(q).overflowX == 'auto') boxed = true; }"
+        " if (b.right > 1400.5 && !boxed) w.push('text in ' + n.parentElement.tagName + ':'"
+        " + Math.round(b.right) + ':' + n.textContent.slice(0, 60)); }"
         " const k = document.getElementById('ranking');"
         " document.body.dataset.ranking = k ? Math.round(k.getBoundingClientRect().right) : -1;"
         " document.body.dataset.wide = JSON.stringify(w);"
         " document.body.dataset.scroll = document.documentElement.scrollWidth; });"
         "</script></body>"))
-    laid = subprocess.run([chromium, *flags, "--window-size=1400,1600",
-                           "--virtual-time-budget=5000", "--dump-dom", probe.as_uri()],
-                          capture_output=True, text=True, timeout=120).stdout
+    # twice: with this machine's fonts, and with one sans-serif face only (a bare CI machine
+    # has fewer and wider fonts: the ranking's header overflowed there, 1438 px, and not here)
+    envs = [None]
+    faces = sorted(Path("/usr/share/fonts").rglob("DejaVuSans.ttf"))
+    if faces:
+        bare = study / "results_test" / "report" / "fonts"
+        bare.mkdir(exist_ok=True)
+        shutil.copy(faces[0], bare / faces[0].name)
+        (bare / "fonts.conf").write_text(
+            '<?xml version="1.0"?><!DOCTYPE fontconfig SYSTEM "fonts.dtd"><fontconfig>'
+            f"<dir>{bare}</dir><cachedir>{bare / 'cache'}</cachedir></fontconfig>")
+        envs.append({**os.environ, "FONTCONFIG_FILE": str(bare / "fonts.conf")})
+    for env in envs:
+        laid = subprocess.run([chromium, *flags, "--window-size=1400,1600",
+                               "--virtual-time-budget=5000", "--dump-dom", probe.as_uri()],
+                              capture_output=True, text=True, timeout=120, env=env).stdout
+        m = re.search(r'data-wide="([^"]*)"', laid)
+        assert m, "the layout probe did not run"
+        fonts = "one font" if env else "this machine's fonts"
+        assert json.loads(m.group(1).replace("&quot;", '"')) == [], fonts
+        assert int(re.search(r'data-scroll="(\d+)"', laid).group(1)) <= 1400, (fonts, m.group(1))
+        assert 0 < int(re.search(r'data-ranking="(-?\d+)"', laid).group(1)) <= 1400, fonts
     probe.unlink()
-    m = re.search(r'data-wide="([^"]*)"', laid)
-    assert m, "the layout probe did not run"
-    assert json.loads(m.group(1).replace("&quot;", '"')) == []
-    assert int(re.search(r'data-scroll="(\d+)"', laid).group(1)) <= 1400
-    assert 0 < int(re.search(r'data-ranking="(-?\d+)"', laid).group(1)) <= 1400
     assert "<th>A: targets met</th>" in dom  # the ranking's columns in words
     # of the test study, into its own folder (never the paper study's results/)
     shot = ROOT / "results_test" / "report" / "browser_test_screenshot.png"
@@ -395,6 +417,34 @@ def test_a_result_made_with_other_settings_is_found_without_snakemakes_metadata(
     assert front.attrs["params"]["nsga2"] != before  # made with the overlay's settings
     r = smk(wd, "-n", "--configfile", str(wd / "config" / "test.yaml"), str(over))
     assert "pareto/front.parquet" not in r.stdout + r.stderr  # now made with them
+
+
+def test_copied_results_are_adopted_with_touch(study, tmp_path):
+    """Results copied to another checkout (new mtimes, in any order) are adopted by one
+    ``snakemake --cores all --touch`` (docs/stages.md): afterwards a plain dry run plans
+    nothing, and no result was changed or deleted (issue 37: ``--rerun-triggers mtime`` once
+    did not stick)."""
+    import os
+    import time
+
+    wd = tmp_path / "clone"
+    shutil.copytree(study / "config", wd / "config")
+    shutil.copytree(study / "results_test", wd / "results_test", copy_function=shutil.copy)
+    files = sorted(p for p in (wd / "results_test").rglob("*") if p.is_file())
+    hour_ago = time.time() - 3600
+    for p in files:
+        os.utime(p, (hour_ago, hour_ago))
+    upstream = wd / "results_test" / "doe" / "responses.parquet"
+    os.utime(upstream, None)  # newer than what was made from it, as a copy can leave it
+    assert planned(wd), "the copy should look out of date before it is adopted"
+    before = {p.relative_to(wd): p.read_bytes() for p in files
+              if "logs" not in p.parts and "benchmarks" not in p.parts}
+    r = smk(wd, "--touch")
+    assert "deleted" not in r.stdout + r.stderr
+    assert planned(wd) == {}
+    after = {p.relative_to(wd): p.read_bytes() for p in sorted(
+        (wd / "results_test").rglob("*")) if p.is_file() and p.relative_to(wd) in before}
+    assert after == before
 
 
 # --- reliability of results on disk (issue 9 section 2); these run last: they rebuild files ---
@@ -662,8 +712,9 @@ def test_readme_commands_run_as_written(tmp_path):
     shutil.copytree(ROOT / "config", wd / "config")
     cmds = _readme_commands()
     assert any(c.startswith("snakemake") for c in cmds) and any("gearwalk simulate" in c for c in cmds)
-    ran = _run_side_by_side(_readme_jobs(wd, study_commands=False))
-    assert len(ran) >= 15, ran
+    jobs = _readme_jobs(wd, study_commands=False)
+    ran = _run_side_by_side(jobs)
+    assert len(ran) == len(jobs) >= 8, ran  # (the README's short quick start and API)
     assert (wd / "run.parquet").exists() and (wd / "run.png").exists()
     assert not (wd / "results_test").exists()  # dry runs: nothing made
 
@@ -678,3 +729,24 @@ def test_readme_commands_that_need_the_study(study):
     assert plan.get("optimise") == 1
     assert planned(study, "-f", "sensitivity") == {"sensitivity": 1}
     assert {"sensitivity", "report"} <= set(planned(study, "-R", "sensitivity"))
+
+
+def test_tutorial_notebook_runs(study, tmp_path, monkeypatch):
+    """docs/tutorial.ipynb, executed on the small study: every cell runs, its figures are
+    drawn (the rendered notebook is the README's gallery)."""
+    import nbformat
+    from nbclient import NotebookClient
+
+    nb = nbformat.read(ROOT / "docs" / "tutorial.ipynb", as_version=4)
+    for cell in nb.cells:  # run from a clean slate: the committed outputs are the gallery's
+        if cell.cell_type == "code":
+            cell.outputs, cell.execution_count = [], None
+    monkeypatch.setenv("GEARWALK_TUTORIAL_RESULTS", str(study / "results_test"))
+    monkeypatch.setenv("MPLBACKEND", "module://matplotlib_inline.backend_inline")
+    NotebookClient(nb, timeout=240, kernel_name="python3",
+                   resources={"metadata": {"path": str(tmp_path)}}).execute()
+    outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs]
+    assert not [o for o in outputs if o.output_type == "error"]
+    assert sum("image/png" in o.get("data", {}) for o in outputs) == 3
+    text = "".join(o.get("text", "") + o.get("data", {}).get("text/plain", "") for o in outputs)
+    assert "Study(" in text and "'K_p': ('MPa', 'MPa')" in text

@@ -31,12 +31,12 @@ from .presentation.study import compare, load_study
 from .simulation import SimulationResult, criteria, simulate, simulate_batch
 
 
-def plot(results, labels=None, path=None, title=None):
+def plot(results, labels=None, path=None, title=None, ax=None, quantity="lambda"):
     """Overlay runs in Fig. 4's panels (:func:`gearwalk.runplots.plot_runs`); returns the
     figure."""
     from .runplots import plot_runs
 
-    return plot_runs(results, labels, path, title)
+    return plot_runs(results, labels, path, title, ax=ax, quantity=quantity)
 
 
 __all__ = ["CRITERIA", "COLUMNS", "PARAMETERS", "STATUS", "ParameterError",

@@ -132,10 +132,18 @@ def fig4(series: dict, path=None, title="Fig. 4: baseline (this model)"):
     return _finish(fig, path)
 
 
-def _series_panels(series: list, ref_label: str, legend: tuple):
+def _series_panels(series: list, ref_label: str, legend: tuple, ax=None):
     """Fig. 4's four panels (x_f, slip with the first run's target, lambda, M_b) for the
-    ``(label, series)`` pairs given; the legend on panel ``legend``."""
-    fig, ax = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    ``(label, series)`` pairs given; the legend on panel ``legend``; into ``ax`` (four
+    axes) when given."""
+    if ax is None:
+        fig, ax = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    else:
+        ax = np.asarray(ax, dtype=object)
+        if ax.size != 4:
+            raise ValueError(f"ax: {ax.size} axes given; allowed: one Axes or four (2 x 2)")
+        ax = ax.reshape(2, 2)
+        fig = ax[0, 0].figure
     for label, df in series:
         ax[0, 0].plot(df["t"], df["x_f"], label=label)
         ax[0, 1].plot(df["t"], df["sigma"], lw=0.8, label=label)
@@ -158,7 +166,11 @@ def _series_panels(series: list, ref_label: str, legend: tuple):
     return fig, ax
 
 
-def plot_runs(results, labels=None, path=None, title=None):
+PANELS = {"x_f": "taxiing distance $x_f$ [m]", "sigma": r"slip $\sigma$ [-]",
+          "lambda": r"gear-walk angle $\lambda$ [rad]", "M_b": "brake torque $M_b$ [N m]"}
+
+
+def plot_runs(results, labels=None, path=None, title=None, ax=None, quantity="lambda"):
     """Fig. 4's panels for one or more runs overlaid (``gearwalk.plot``).
 
     Parameters
@@ -169,10 +181,16 @@ def plot_runs(results, labels=None, path=None, title=None):
     path : path-like, optional
         Where to write the figure (PNG with an SVG beside it, or any matplotlib format).
     title : str, optional
+    ax : matplotlib Axes, or four of them, optional
+        Draw into these: one Axes gets ``quantity`` only; four (e.g. ``plt.subplots(2, 2)``'s)
+        get Fig. 4's panels. Default: a new figure with the four panels.
+    quantity : {"x_f", "sigma", "lambda", "M_b"}
+        The series drawn on a single ``ax``.
 
     Returns
     -------
     matplotlib.figure.Figure
+        The figure drawn on (``ax``'s when given).
     """
     frames = [r.to_frame() if hasattr(r, "to_frame") else r for r in results]
     if labels is None:
@@ -182,10 +200,25 @@ def plot_runs(results, labels=None, path=None, title=None):
             diff = {k: v for k, v in p.items() if params and params[0].get(k) != v}
             labels.append(", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
                                     for k, v in list(diff.items())[:3]) or f"run {i + 1}")
+    if ax is not None and hasattr(ax, "plot"):  # one Axes: one quantity
+        if quantity not in PANELS:
+            raise ValueError(f"quantity: {quantity!r} is not a series plot_runs draws; "
+                             f"allowed: {', '.join(PANELS)}")
+        for label, df in zip(labels, frames):
+            ax.plot(df["t"], df[quantity], lw=0.8, label=label)
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel(PANELS[quantity])
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        if title:
+            ax.set_title(title)
+        return _finish(ax.figure, path)
     fig, _ = _series_panels(list(zip(labels, frames)), r"target $\sigma_{ref}$ (first run)",
-                            legend=(0, 0))
-    fig.suptitle(title or "gearwalk: " + " vs ".join(labels[:3]))
-    fig.tight_layout()
+                            legend=(0, 0), ax=ax)
+    if ax is None or title:  # a figure of the caller's keeps its own title and layout
+        fig.suptitle(title or "gearwalk: " + " vs ".join(labels[:3]))
+    if ax is None:
+        fig.tight_layout()
     return _finish(fig, path)
 
 

@@ -123,8 +123,9 @@ def _compile_notice() -> None:
         import sys
 
         _NOTICE["shown"] = True
-        print("gearwalk: compiling the simulator for this version of the code (about 10 s, "
-              f"once; cached in {_cache.CACHE_DIR})", file=sys.stderr, flush=True)
+        print("gearwalk: compiling the simulator for this version of the code and this "
+              "checkout (about 15 s of one core, longer on a busy machine; once: cached in "
+              f"{_cache.CACHE_DIR})", file=sys.stderr, flush=True)
 
 
 def n_rows(params: dict) -> int:
@@ -198,7 +199,7 @@ def simulate_batch(overrides_list, base: dict | None = None, settings: dict | No
     base : dict, optional
         Overrides shared by every run.
     settings : dict, optional
-        Criteria settings (see :func:`gearwalk.performance.criteria`).
+        Criteria settings (see :data:`gearwalk.definitions.criteria.DEFAULT_SETTINGS`).
     threads : int, optional
         Worker threads (default: all cores numba sees).
     model : str, optional
@@ -215,7 +216,7 @@ def simulate_batch(overrides_list, base: dict | None = None, settings: dict | No
     -------
     DataFrame
         One row per run, in the order given: its overrides (``with_inputs``), the criteria
-        of :data:`gearwalk.performance.CRITERIA`, ``status``, ``steps`` (RK4 steps) and
+        of :data:`gearwalk.definitions.criteria.CRITERIA`, ``status``, ``steps`` (RK4 steps) and
         ``run_time`` (wall time of the run and its criteria on its worker thread [s]; 0 for a
         parameter set already simulated in this process, whose criteria are taken from the
         memo: the kernel is deterministic). A diverged or unfinished run keeps its row.

@@ -1,4 +1,4 @@
-"""Command line: ``python -m gearwalk simulate|params|sets|adopt-set|inspect ...``.
+"""Command line: ``python -m gearwalk simulate|compare|params|sets|adopt-set|inspect|readme``.
 
 Every failure (a bad parameter, an output path that cannot be written, a file
 that is not a readable gearwalk Parquet file) ends in one line ``error: ...`` on
@@ -324,41 +324,138 @@ def _cmd_adopt(args) -> int:
     return 0
 
 
-def _cmd_inspect(args) -> int:
+def _summary_of(df, full: bool) -> None:
     import pandas as pd
 
-    from ..io import ResultFileError, read_parquet
+    num = df.select_dtypes("number")
+    if not num.empty:
+        with pd.option_context("display.width", 160, "display.max_columns", 12,
+                               "display.max_rows", None if full else 60):
+            print("\nsummary:")
+            print(num.describe().T[["mean", "std", "min", "max"]].to_string())
 
-    path = Path(args.path)
-    if path.exists() and not path.is_file():
-        raise ResultFileError(f"{path}: not a regular file")
+
+def _columns_of(df, units: dict) -> None:
+    print("\ncolumns:")
+    for c in df.columns:
+        print(f"  {str(c):<24} {str(df[c].dtype):<10} {units.get(c, '')}")
+
+
+def _inspect_parquet(path: Path, full: bool) -> None:
+    from ..io import read_parquet
+
     df = read_parquet(path)
-    meta = df.attrs
+    meta = df.attrs.get("gearwalk", {})
     units = meta.get("units", {})
-    print(f"{args.path}: {len(df)} rows x {len(df.columns)} columns")
+    print(f"{path}: Parquet table, {len(df)} rows x {len(df.columns)} columns")
     if "digest" not in meta:
         print("UNVERIFIED: no gearwalk metadata (not written by gearwalk, or by a version "
               "without digests): its content cannot be checked, its units are unknown")
-    print("\ncolumns:")
-    for c in df.columns:
-        print(f"  {c:<24} {str(df[c].dtype):<10} {units.get(c, '')}")
+    _columns_of(df, units)
     print("\nmetadata:")
-    limit = None if args.full else 300
+    limit = None if full else 300
     for k, v in meta.items():
         if k == "units":
             continue
-        text = json.dumps(v, default=str, indent=1 if args.full else None)
+        text = json.dumps(v, default=str, indent=1 if full else None)
         cut = limit is not None and len(text) > limit
         print(f"  {k}: {text[:limit] if cut else text}{' ...' if cut else ''}")
     if "status" in df.columns:
         print("\nstatus counts:")
         print(df["status"].value_counts().to_string())
-    num = df.select_dtypes("number")
-    if not num.empty:
-        with pd.option_context("display.width", 160, "display.max_columns", 12,
-                               "display.max_rows", None if args.full else 60):
-            print("\nsummary:")
-            print(num.describe().T[["mean", "std", "min", "max"]].to_string())
+    _summary_of(df, full)
+
+
+def _inspect_csv(path: Path, full: bool) -> None:
+    import hashlib
+
+    import pandas as pd
+
+    from ..io import ResultFileError
+
+    try:
+        raw = path.read_bytes()
+        df = pd.read_csv(path)
+    except (UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+        raise ResultFileError(f"{path}: unreadable or corrupt CSV file "
+                              f"({' '.join(str(exc).split())})") from None
+    units, side = {}, path.with_suffix(".units.json")
+    if side.is_file():
+        try:
+            units = json.loads(side.read_text())
+        except (json.JSONDecodeError, UnicodeDecodeError):
+            raise ResultFileError(f"{side}: the CSV's units file is not valid JSON (truncated "
+                                  "or corrupt)") from None
+    prov_file = path.with_name(f".{path.name}.provenance.json")
+    print(f"{path}: CSV table, {len(df)} rows x {len(df.columns)} columns"
+          + (f"; units from {side.name}" if units else ""))
+    if prov_file.is_file():
+        try:
+            prov = json.loads(prov_file.read_text())
+        except (json.JSONDecodeError, UnicodeDecodeError):
+            prov = {}
+        if prov.get("sha256") == hashlib.sha256(raw).hexdigest():
+            print(f"verified: its bytes match the SHA-256 that {prov_file.name} records"
+                  + (f" (rule {prov['rule']})" if prov.get("rule") else ""))
+        else:
+            print(f"CHANGED: its bytes do not match the SHA-256 in {prov_file.name} (edited "
+                  "after the study wrote it)")
+    else:
+        print("UNVERIFIED: no provenance file beside it (not written by gearwalk)")
+    _columns_of(df, units)
+    _summary_of(df, full)
+
+
+def _inspect_json(path: Path, full: bool) -> None:
+    from ..io import JSON_KEY, ResultFileError, read_json
+
+    try:
+        block = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ResultFileError(f"{path}: not valid JSON (truncated or corrupt: {exc})") from None
+    prov = block.get(JSON_KEY) if isinstance(block, dict) else None
+    obj = read_json(path)  # verifies the digest: an edited result is an error
+    if path.name.endswith(".units.json"):
+        kind = f"the units of {path.name[: -len('.units.json')]}.csv"
+    elif isinstance(obj, dict):
+        kind = f"JSON result, {len(obj)} keys"
+    else:
+        kind = f"JSON {type(obj).__name__}"
+    print(f"{path}: {kind}")
+    if isinstance(prov, dict) and "digest" in prov:
+        print(f"verified: gearwalk {prov.get('version', '?')}, content matches its digest")
+    elif not path.name.endswith(".units.json"):
+        print("UNVERIFIED: no gearwalk provenance block (not written by gearwalk)")
+    if isinstance(obj, dict):
+        print("\nkeys:")
+        limit = None if full else 120
+        for k, v in obj.items():
+            text = json.dumps(v, default=str, indent=1 if full else None)
+            cut = limit is not None and len(text) > limit
+            print(f"  {k}: {text[:limit] if cut else text}{' ...' if cut else ''}")
+    else:
+        text = json.dumps(obj, default=str, indent=1)
+        print(text if full or len(text) < 2000 else text[:2000] + " ...")
+
+
+def _cmd_inspect(args) -> int:
+    from ..io import ResultFileError
+
+    path = Path(args.path)
+    if path.is_dir():
+        raise ResultFileError(f"{path}: is a directory; allowed: a Parquet, CSV or JSON result")
+    if path.exists() and not path.is_file():
+        raise ResultFileError(f"{path}: not a regular file (a pipe or device); allowed: a "
+                              "Parquet, CSV or JSON result")
+    if not path.is_file():
+        raise ResultFileError(f"{path}: no such file")
+    suffix = path.suffix.lower()
+    if suffix == ".csv":
+        _inspect_csv(path, args.full)
+    elif suffix == ".json":
+        _inspect_json(path, args.full)
+    else:  # .parquet, or any other name: read as Parquet (the error says if it is not)
+        _inspect_parquet(path, args.full)
     return 0
 
 
@@ -398,9 +495,18 @@ def main(argv=None) -> int:
     """Entry point of the ``gearwalk`` command."""
     from ..core.version import __version__
 
-    ap = argparse.ArgumentParser(prog="gearwalk", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(
+        prog="gearwalk", formatter_class=argparse.RawDescriptionHelpFormatter,
+        description="The gear-walk study's command line: simulate one landing, list and adopt "
+                    "parameter sets, read and compare results, write the README's numbers.",
+        epilog="examples:\n"
+               "  python -m gearwalk simulate --set K_p=110 --plot run.png\n"
+               "  python -m gearwalk inspect results/doe/responses.parquet\n"
+               "  python -m gearwalk COMMAND --help   (the options of one command)\n\n"
+               "A bad input ends in one line 'error: ...' and exit code 2; nothing is written.")
     ap.add_argument("--version", action="version", version=f"gearwalk {__version__}")
-    sub = ap.add_subparsers(dest="command", required=True)
+    sub = ap.add_subparsers(dest="command", required=True, title="commands",
+                            metavar="COMMAND")
     sp = sub.add_parser("simulate", help="simulate one landing and print its criteria")
     sp.add_argument("--model", default="identified", metavar="SET",
                     help="the named parameter set to start from (python -m gearwalk sets); "
@@ -441,7 +547,8 @@ def main(argv=None) -> int:
     cp.add_argument("a")
     cp.add_argument("b")
     cp.add_argument("--plot", help="save Fig. 4's panels of both runs overlaid")
-    ip = sub.add_parser("inspect", help="print a Parquet file's schema, metadata and summary")
+    ip = sub.add_parser("inspect", help="describe a result (Parquet, CSV or JSON): its kind, "
+                        "columns and units, metadata, whether it is verified, a summary")
     ip.add_argument("path")
     ip.add_argument("--full", action="store_true", help="all metadata and rows of the summary")
     args = ap.parse_args(argv)
@@ -452,6 +559,10 @@ def main(argv=None) -> int:
                 "compare": _cmd_compare}
     try:
         return commands[args.command](args)
+    except BrokenPipeError:  # the reader went away (``inspect ... | head``): not an error
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), sys.stdout.fileno())
+        return 0
     except (ParameterError, CliError, ResultFileError, OSError, ValueError) as exc:
         print("error: " + " ".join(str(exc).split()), file=sys.stderr)
         return 2

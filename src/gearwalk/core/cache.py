@@ -56,6 +56,22 @@ def njit(*args, **kwargs):
     return numba.njit(*args, **{**JIT_OPTIONS, **kwargs})
 
 
+def is_cold(cache_dir: Path) -> bool:
+    """True when ``cache_dir`` holds no compiled time loop for *this checkout*: numba files
+    its cache per source folder (a subfolder named after the folder's path), so a second
+    checkout of the same code shares the hash-named folder but not the machine code, and
+    compiles again (issue 37: 52 s without a word)."""
+    loop = Path(__file__).resolve().parents[1] / "kernel" / "loop.py"
+    try:
+        from numba.core.caching import _CacheLocator
+
+        sub = cache_dir / _CacheLocator.get_suitable_cache_subpath(str(loop))
+    except (ImportError, AttributeError):  # another numba's layout: any index of the folder
+        sub = cache_dir
+    return not (sub.is_dir() and any(sub.glob("**/loop.*.nbi")))
+
+
 CACHE_DIR = configure()
-# no compiled code cached for this source yet: the first simulation compiles (about 10 s)
-COLD = not (CACHE_DIR.is_dir() and any(CACHE_DIR.rglob("*.nbi")))
+# no compiled time loop cached for this source in this checkout: the first simulation
+# compiles (about 15 s of one core)
+COLD = is_cold(CACHE_DIR)

@@ -11,7 +11,7 @@ controller start, the target's time scale, integrator limits, valve dynamics,
 ...) make each reading of the text a parameter. The package defaults are the
 model of the first study (the Table-2 calibration); the study's baseline
 (``config/config.yaml`` ``model:``) is the form chosen by the ``identify``
-stage. See the README, "Model-form options", for the sentence of the paper
+stage. See docs/model.md, "model-form options", for the sentence of the paper
 behind each option.
 """
 
@@ -41,7 +41,7 @@ class ParameterError(InputError):
     """A parameter name or value that the model does not accept."""
 
 
-# Documented limits (README, "Parameters"): the controller periods a run may take
+# Documented limits (docs/parameters.md): the controller periods a run may take
 # (t_max / dt_ctrl: 2e6 is 2000 s at 1 ms, a 320 MB record at most) and the RK4
 # steps per period (dt_ctrl / dt).
 MAX_PERIODS = 2_000_000
@@ -209,7 +209,7 @@ _SOURCE_GROUPS = {
     "Eq. 20 (no feedforward filter in the baseline)": ("b",),
     "assumed (unpublished)": ("J1", "J2", "J_wl", "P_m", "M_sm", "sigma_m", "tau_valve",
                               "N_d", "stroke_max"),
-    "model-form option (an unpublished reading of the paper; README, Model-form options)": (
+    "model-form option (an unpublished reading of the paper; docs/model.md)": (
         "controller_start", "target_shape", "b_scale", "gain_scale", "derivative",
         "anti_windup", "K_aw", "I_min", "I_max", "delay", "rate_up", "rate_down", "valve",
         "omega_valve", "zeta_valve", "lag", "tau_torque", "brake_hysteresis", "slip_sensor",

@@ -1,8 +1,8 @@
 """One registry of units for every column the study writes.
 
 Parameters (:data:`gearwalk.definitions.parameters.PARAMETERS`), criteria
-(:data:`gearwalk.performance.CRITERIA_UNITS`), series columns
-(:data:`gearwalk.simulation.COLUMN_UNITS`) and the columns the stages add.
+(:data:`gearwalk.definitions.criteria.CRITERIA_UNITS`), series columns
+(:data:`gearwalk.definitions.registry.COLUMN_UNITS`) and the columns the stages add.
 :func:`gearwalk.io.write_parquet` takes the units of its columns from here.
 """
 

@@ -87,6 +87,19 @@ def _get(config: dict, dotted: str):
 NOT_SETTINGS = ("results_dir",)
 
 
+def _show(v) -> str:
+    """A config value as the banner shows it: as Python writes it, but a number Python would
+    write with an exponent readable (1.0×10⁻⁶, not 1e-06)."""
+    if isinstance(v, float) and "e" in repr(v):
+        m, e = f"{v:.6g}".replace("e+", "e").split("e") if "e" in f"{v:.6g}" else (repr(v), "")
+        if not e:
+            return m
+        sup = str.maketrans("-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u2074\u2075"
+                                           "\u2076\u2077\u2078\u2079")
+        return f"{m}\u00d710{str(int(e)).translate(sup)}"
+    return repr(v)
+
+
 def _diff(ours, theirs, prefix: str, out: list) -> None:
     """Append ``key = ours (the paper's study: theirs)`` for every difference of two nested
     configs; a section one has and the other has not is one line."""
@@ -97,13 +110,13 @@ def _diff(ours, theirs, prefix: str, out: list) -> None:
                 continue
             if k not in ours:
                 out.append(f"{key} = (removed) (the paper's study: "
-                           f"{'a section' if isinstance(theirs[k], dict) else repr(theirs[k])})")
+                           f"{'a section' if isinstance(theirs[k], dict) else _show(theirs[k])})")
             elif k not in theirs:
-                out.append(f"{key} = {ours[k]!r} (the paper's study: none)")
+                out.append(f"{key} = {_show(ours[k])} (the paper's study: none)")
             else:
                 _diff(ours[k], theirs[k], key, out)
     elif ours != theirs:
-        out.append(f"{prefix} = {ours!r} (the paper's study: {theirs!r})")
+        out.append(f"{prefix} = {_show(ours)} (the paper's study: {_show(theirs)})")
 
 
 def config_differences(config: dict, paper_config: dict | None) -> list[str]:
@@ -121,7 +134,7 @@ def config_differences(config: dict, paper_config: dict | None) -> list[str]:
     mo, mt = study_model(ours.get("model")), study_model(theirs.get("model"))
     for k in sorted(set(mo) | set(mt)):
         if mo.get(k) != mt.get(k):
-            out.append(f"model.{k} = {mo.get(k)!r} (the paper's study: {mt.get(k)!r})")
+            out.append(f"model.{k} = {_show(mo.get(k))} (the paper's study: {_show(mt.get(k))})")
     _diff({k: v for k, v in ours.items() if k != "model"},
           {k: v for k, v in theirs.items() if k != "model"}, "", out)
     return out

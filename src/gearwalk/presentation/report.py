@@ -20,6 +20,7 @@ import pandas as pd
 
 from ..core.formatting import fmt
 from ..definitions.paper import PAPER, Reference
+from .labels import header
 from .prose import (
     RANKING_WORDS,
     case_summaries,
@@ -49,9 +50,10 @@ def image(path) -> dict:
 
 def table_data(df: pd.DataFrame, index: bool = False, digits: int = 4) -> dict:
     """A table as the template's ``table`` macro draws it: ``{"head", "rows"}`` of text
-    (numbers through :func:`gearwalk.core.formatting.fmt`, escaped by the template)."""
+    (numbers through :func:`gearwalk.core.formatting.fmt`, escaped by the template; the
+    headers in words with units, :func:`gearwalk.presentation.labels.header`)."""
     df = df.reset_index() if index else df
-    return {"head": [str(c) for c in df.columns],
+    return {"head": [header(c) for c in df.columns],
             "rows": [[fmt(v, digits, escape=False) for v in row]
                      for row in df.itertuples(index=False)]}
 

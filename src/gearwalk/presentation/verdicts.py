@@ -21,7 +21,7 @@ tally) and applied by :func:`verdicts` to a study's results:
 - **the robustness claims** of Section 5.1.5 as stated (holds or not).
 
 Each row carries ``why``: the id of the paragraph of the report's "Where and why we differ"
-that explains it (:func:`gearwalk.report.differences` writes paragraphs of these ids).
+that explains it (:func:`gearwalk.presentation.prose.differences` writes paragraphs of these ids).
 """
 
 from __future__ import annotations
