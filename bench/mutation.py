@@ -114,8 +114,8 @@ STAGED = {
     "gearwalk.presentation.report": ["study_summary"],
     "gearwalk.presentation.verdicts": ["band_verdict", "improvement_verdict", "_top",
                                        "table3_verdicts", "group_verdicts", "verdicts",
-                                       "_design_table", "tally", "robustness_claims",
-                                       "regime_faults", "regime_banner"],
+                                       "_design_table", "tally", "robustness_claims"],
+    "gearwalk.presentation.regime": ["regime_faults", "regime_banner"],
 }
 # the modules of STAGED whose functions are compiled (the rest of gearwalk.kernel, the model
 # and the time loop, and the few compiled helpers elsewhere keep their decorators: under

@@ -55,6 +55,34 @@ def test_no_private_name_is_imported_across_modules():
     assert bad == []
 
 
+def test_no_private_name_of_another_module_is_used():
+    """``module._name`` on a gearwalk module imported by name (``from .. import sets``;
+    ``sets._folder()`` was one) is a private cross-import too."""
+    mods = _modules()
+    bad = []
+    for m, f in mods.items():
+        tree = ast.parse(f.read_text())
+        names = {}  # local name -> the gearwalk module it is
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom):
+                pkg = m.split(".") if f.name == "__init__.py" else m.split(".")[:-1]
+                base = (".".join(pkg[:len(pkg) - node.level + 1] + ([node.module] if
+                        node.module else [])) if node.level else node.module or "")
+                for a in node.names:
+                    if f"{base}.{a.name}" in mods:
+                        names[a.asname or a.name] = f"{base}.{a.name}"
+            elif isinstance(node, ast.Import):
+                for a in node.names:
+                    if a.name in mods and a.asname:
+                        names[a.asname] = a.name
+        for node in ast.walk(tree):
+            if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name)
+                    and node.value.id in names and node.attr.startswith("_")
+                    and not node.attr.startswith("__") and names[node.value.id] != m):
+                bad.append(f"{m} l.{node.lineno}: {node.value.id}.{node.attr}")
+    assert bad == []
+
+
 def test_the_import_graph_has_no_cycle():
     mods = _modules()
     graph = {m: {t for t, _, _ in imps if t in mods and t != m}

@@ -458,12 +458,12 @@ def test_adopt_set_refuses_paths_and_shipped_names(tmp_path, capsys, name, needl
     from gearwalk import sets
     from gearwalk.app.cli import main
 
-    before = sorted(p.name for p in sets._folder().iterdir())
+    before = sorted(p.name for p in sets.folder().iterdir())
     f = tmp_path / "mine.yaml"
     sets.load("identified").write(f)  # a valid set file (based on table2_calibration)
     assert main(["adopt-set", str(f), "--name", name]) == 2
     assert needle in capsys.readouterr().err
-    assert sorted(p.name for p in sets._folder().iterdir()) == before  # nothing written
+    assert sorted(p.name for p in sets.folder().iterdir()) == before  # nothing written
 
 
 def test_adopt_set_refuses_a_base_chain_back_to_itself(tmp_path, capsys):

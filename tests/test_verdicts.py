@@ -307,7 +307,7 @@ def test_the_tally_counts_the_rows():
 
 
 def test_regime_faults_and_banner():
-    from gearwalk.presentation.verdicts import regime_banner, regime_faults
+    from gearwalk.presentation.regime import regime_banner, regime_faults
 
     good = {"torque_limited": 0.006, "releasing": 0.38, "sigma_mean": 0.150}
     assert regime_faults(good, 0.15) == []

@@ -575,7 +575,7 @@ def test_study_your_own_aircraft_end_to_end(tmp_path):
     from gearwalk import sets
     from gearwalk.app.cli import main
 
-    dest = sets._folder() / "my_aircraft_test_adopted.yaml"
+    dest = sets.folder() / "my_aircraft_test_adopted.yaml"
     try:
         assert main(["adopt-set", str(res / "identification" / "parameter_set.yaml"),
                      "--name", "my_aircraft_test_adopted"]) == 0
@@ -610,7 +610,7 @@ def test_an_own_study_with_a_saturated_brake_is_bannered(tmp_path):
     base = json.loads((wd / "results_my_aircraft" / "validation" / "criteria.json")
                       .read_text())["criteria"]
     assert base["torque_limited"] > 0.9 and base["releasing"] < 0.02
-    from gearwalk.presentation.verdicts import regime_banner
+    from gearwalk.presentation.regime import regime_banner
 
     banner = regime_banner({"baseline": base, "baseline_params": {"sigma_m": 0.15},
                             "optima": {}, "identification": {}})
@@ -715,7 +715,11 @@ def test_readme_commands_run_as_written(tmp_path):
     jobs = _readme_jobs(wd, study_commands=False)
     ran = _run_side_by_side(jobs)
     assert len(ran) == len(jobs) >= 8, ran  # (the README's short quick start and API)
-    assert (wd / "run.parquet").exists() and (wd / "run.png").exists()
+    for c in ran:  # what a command says it writes is there
+        args = c.split()
+        for flag in ("--out", "--plot"):
+            if flag in args:
+                assert (wd / args[args.index(flag) + 1]).exists(), c
     assert not (wd / "results_test").exists()  # dry runs: nothing made
 
 

@@ -28,7 +28,7 @@ import yaml
 from .definitions import parameters as _parameters
 from .definitions.parameters import PARAMETERS, ParameterError, check_value
 
-__all__ = ["DEFAULT", "ParameterSet", "available", "load", "values", "read", "write",
+__all__ = ["DEFAULT", "ParameterSet", "available", "folder", "load", "values", "read", "write",
            "resolve", "study_model"]
 
 DEFAULT = "identified"
@@ -57,13 +57,15 @@ class ParameterSet:
         return out
 
 
-def _folder() -> Path:
+def folder() -> Path:
+    """The folder of the package's parameter sets (``gearwalk/parameter_sets/``), where
+    ``adopt-set`` writes."""
     return Path(str(resources.files("gearwalk") / _DIR))
 
 
 def available() -> list[str]:
     """Names of the shipped parameter sets."""
-    return sorted(p.stem for p in _folder().glob("*.yaml"))
+    return sorted(p.stem for p in folder().glob("*.yaml"))
 
 
 def read(path) -> ParameterSet:
@@ -106,7 +108,7 @@ def load(name: str) -> ParameterSet:
     if name not in available():
         raise ParameterError(f"parameter set {name!r} is not known; allowed: "
                              + ", ".join(available()))
-    return read(_folder() / f"{name}.yaml")
+    return read(folder() / f"{name}.yaml")
 
 
 def values(name: str | None) -> dict:

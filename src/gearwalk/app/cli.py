@@ -164,7 +164,7 @@ def _cmd_simulate(args) -> int:
 
     result = simulate(overrides, model=model)
     crit = criteria(result)
-    from ..presentation.verdicts import regime_faults
+    from ..presentation.regime import regime_faults
 
     faults = regime_faults(crit, result.params["sigma_m"], "this run")
     if faults:  # the criteria then describe a brake at its limit, not anti-skid braking
@@ -311,7 +311,7 @@ def _cmd_adopt(args) -> int:
         raise CliError(f"--name: value {name!r}: the set's base chain {' -> '.join(chain)} "
                        "comes back to it (it would never resolve); allowed: another name, or "
                        "another base")
-    dest = sets._folder() / f"{name}.yaml"
+    dest = sets.folder() / f"{name}.yaml"
     if name in sets.available() and not args.force:
         raise CliError(f"--name: value {name!r} is a set the package has already ({dest}); "
                        "allowed: another name, or --force to replace it")

@@ -33,7 +33,8 @@ from .prose import (
     uncertain_summary,
 )
 from .provenance import config_differences, provenance
-from .verdicts import RULES, TOL, regime_banner, robustness_claims, tally, verdicts
+from .regime import regime_banner
+from .verdicts import RULES, TOL, robustness_claims, tally, verdicts
 
 __all__ = ["build_report", "load_results", "study_summary", "image", "table_data"]
 
