@@ -132,9 +132,18 @@ def identical(mods):
                 for d in designs]
         df = m.simulate_batch(sets, base=MODEL)
         out[label] = df.drop(columns=["run_time"])
-    same = out["before"].equals(out["after"])
-    print(f"\n3. criteria of the {len(out['after'])} published-design runs: "
-          + ("identical" if same else "DIFFERENT"))
+    b, a = out["before"], out["after"]
+    common = [c for c in a.columns if c in b.columns]
+    same = b[common].equals(a[common])
+    new = [c for c in a.columns if c not in b.columns]
+    gone = [c for c in b.columns if c not in a.columns]
+    print(f"\n3. criteria of the {len(a)} published-design runs: "
+          + ("identical" if same else "DIFFERENT") + f" in the {len(common)} columns both have"
+          + (f"; new columns: {', '.join(new)}" if new else "")
+          + (f"; columns gone: {', '.join(gone)}" if gone else ""))
+    if not same:
+        diff = [c for c in common if not b[c].equals(a[c])]
+        print(f"   differing: {', '.join(diff)}")
 
 
 def main():

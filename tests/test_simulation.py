@@ -361,3 +361,39 @@ def test_a_second_checkout_is_cold_although_the_cache_folder_exists(tmp_path):
     assert cache.is_cold(tmp_path)  # this checkout's, but not the time loop's
     (mine / "loop.run_packed-203.py311.nbi").write_bytes(b"")
     assert not cache.is_cold(tmp_path)
+
+
+def test_compare_two_runs_by_hand_and_plot_on_an_axes(tmp_path):
+    """gw.compare: the criteria side by side, the change of the second against the first as
+    100 (b / a - 1), from runs, criteria dicts or saved files; .plot draws on a given axes."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    a, b = gw.simulate(), gw.simulate({"K_p": 500.0})
+    ca, cb = gw.criteria(a), gw.criteria(b)
+    c = gw.compare(a, b, labels=("base", "K_p 500"))
+    t = c.to_frame()
+    assert list(t.columns) == ["base", "K_p 500", "unit", "change_pct"]
+    for k in ("x_f", "lambda_max", "A_lambda"):
+        assert t.loc[k, "base"] == ca[k] and t.loc[k, "K_p 500"] == cb[k]
+        assert t.loc[k, "change_pct"] == pytest.approx(100.0 * (cb[k] / ca[k] - 1.0), rel=1e-12)
+    assert t.loc["x_f", "unit"] == "m" and t.loc["lambda_max", "unit"] == "rad"
+    assert t.loc["status", "base"] == "ok"
+    assert gw.compare({"x_f": 400.0}, {"x_f": 420.0}).table.loc["x_f", "change_pct"] == \
+        pytest.approx(5.0)
+    fig, ax = plt.subplots()
+    assert c.plot(ax=ax) is fig and len(ax.patches) == t["change_pct"].notna().sum()
+    # gw.plot into a caller's axes: one quantity on one Axes, Fig. 4's panels on four
+    fig, ax = plt.subplots()
+    assert gw.plot([a, b], labels=["a", "b"], ax=ax, quantity="M_b") is fig
+    assert len(ax.lines) == 2 and "brake torque" in ax.get_ylabel()
+    assert np.array_equal(ax.lines[1].get_ydata(), b.to_frame()["M_b"].to_numpy())
+    fig, axes = plt.subplots(2, 2)
+    assert gw.plot([a, b], ax=axes) is fig and len(axes[1, 0].lines) == 2
+    with pytest.raises(ValueError, match="quantity: 'speed'"):
+        gw.plot([a], ax=plt.subplots()[1], quantity="speed")
+    with pytest.raises(ValueError, match="ax: 3 axes given"):
+        gw.plot([a], ax=plt.subplots(1, 3)[1])
+    plt.close("all")

@@ -735,6 +735,38 @@ def test_readme_commands_that_need_the_study(study):
     assert {"sensitivity", "report"} <= set(planned(study, "-R", "sensitivity"))
 
 
+def test_load_study_opens_the_small_study_and_finds_what_is_missing_or_stale(study, tmp_path):
+    import os
+    import time
+
+    import gearwalk as gw
+    from gearwalk.io import ResultFileError
+
+    s = gw.load_study(study / "results_test")
+    assert s.missing == [] and s.stale == [] and set(s.stages["state"]) == {"done"}
+    assert s.report == study / "results_test" / "report" / "report.html"
+    assert s.summary["counts"]["reproduced"] >= 1 and "Study(" in repr(s)
+    doe = s["doe/responses"]
+    assert doe.attrs["gearwalk"]["units"]["K_p"] == "MPa" and len(doe) == 40
+    assert doe.equals(read_parquet(study / "results_test" / "doe" / "responses.parquet"))
+    t2 = s["validation/table2.csv"]
+    assert t2.attrs["gearwalk"]["units"] and "quantity" in t2.columns
+    assert isinstance(s["identification/summary"], dict)
+    assert "doe/responses" in s.files("parquet") and "validation/table2" in s.files("csv")
+    with pytest.raises(KeyError, match="no such result"):
+        s["doe/nothing"]
+    with pytest.raises(ResultFileError, match="no such results folder"):
+        gw.load_study(tmp_path / "nowhere")
+    # a copy: the DOE made again after the sensitivity (stale), the GSA's indices gone
+    wd = tmp_path / "copy"
+    shutil.copytree(study / "results_test", wd)
+    later = time.time() + 5
+    os.utime(wd / "doe" / "responses.parquet", (later, later))
+    (wd / "gsa" / "indices.csv").unlink()
+    s = gw.load_study(wd)
+    assert s.missing == ["gsa"] and "sensitivity" in s.stale and "doe" not in s.stale
+
+
 def test_tutorial_notebook_runs(study, tmp_path, monkeypatch):
     """docs/tutorial.ipynb, executed on the small study: every cell runs, its figures are
     drawn (the rendered notebook is the README's gallery)."""
