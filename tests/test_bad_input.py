@@ -719,6 +719,8 @@ def test_duplicate_yaml_keys_are_refused(tmp_path):
 
     assert duplicate_keys("model:\n  K_p: 105.0\n  K_I: 1.0\n  K_p: 5000.0\n") == [
         "'K_p' (lines 2 and 4)"]
+    assert duplicate_keys("model: {K_p: 105.0, K_p: 5000.0}\n") == [
+        "'K_p' (line 1, columns 9 and 21)"]  # one line: where on it
     assert duplicate_keys((ROOT / "config" / "config.yaml").read_text()) == []
     f = tmp_path / "over.yaml"
     f.write_text("model:\n  K_p: 105.0\n  K_p: 5000.0\n")

@@ -620,10 +620,13 @@ def duplicate_keys(text: str) -> list[str]:
                 hash(k)
             except TypeError:
                 continue
+            here = (k_node.start_mark.line, k_node.start_mark.column)
             if k in seen:
-                found.append(f"{k!r} (lines {seen[k] + 1} and {k_node.start_mark.line + 1})")
+                (l0, c0), (l1, c1) = seen[k], here
+                found.append(f"{k!r} (lines {l0 + 1} and {l1 + 1})" if l0 != l1 else
+                             f"{k!r} (line {l0 + 1}, columns {c0 + 1} and {c1 + 1})")
             else:
-                seen[k] = k_node.start_mark.line
+                seen[k] = here
         return loader.construct_mapping(node, deep=deep)
 
     Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, mapping)
