@@ -332,6 +332,29 @@ def _not_killed(root, names) -> list:
                   and (v is None or _status(v) not in ("killed", "timeout", "segfault")))
 
 
+def _keep_results(root, before: dict) -> None:
+    """Put back the results of ``before`` (``{mutant: exit code}``) that the last mutmut run
+    cleared: mutmut 3.10, given mutant names, writes no result for the mutants it was not
+    given, so after ``--not-killed`` the killed ones of the run before would count as
+    "other"."""
+    for meta in (root / "mutants").rglob("*.py.meta"):
+        data = json.loads(meta.read_text())
+        codes = data.get("exit_code_by_key", {})
+        back = {k: before[k] for k, v in codes.items() if v is None and before.get(k) is not None}
+        if back:
+            codes.update(back)
+            meta.write_text(json.dumps(data, indent=4))
+
+
+def _run_keeping(cmd, root, env=None) -> int:
+    """``cmd`` (a mutmut run) in ``root``; the results it does not renew are kept."""
+    before = _meta_results(root) if (root / "mutants").is_dir() else {}
+    rc = subprocess.run(cmd, cwd=root, env=env).returncode
+    if before:
+        _keep_results(root, before)
+    return rc
+
+
 def run_staged(only=None, max_children=1, not_killed=False) -> int:
     """mutmut on :data:`STAGED`'s functions, in ``mutants_nojit/`` with NUMBA_DISABLE_JIT=1."""
     import os
@@ -343,7 +366,7 @@ def run_staged(only=None, max_children=1, not_killed=False) -> int:
         names = _not_killed(root, names) or names
     cmd = [str(Path(sys.executable).parent / "mutmut"), "run", "--max-children",
            str(max_children), *names]
-    return subprocess.run(cmd, cwd=root, env=env).returncode
+    return _run_keeping(cmd, root, env)
 
 
 def main(argv=None) -> int:
@@ -367,9 +390,9 @@ def main(argv=None) -> int:
             if a.not_killed and (ROOT / "mutants").is_dir():
                 names = _not_killed(ROOT, names) or names
             cmd = [str(Path(sys.executable).parent / "mutmut"), "run", *jobs, *names]
-            r = subprocess.run(cmd, cwd=ROOT)
-            if r.returncode not in (0, 1):
-                print(f"mutmut exited with {r.returncode}", file=sys.stderr)
+            rc = _run_keeping(cmd, ROOT)
+            if rc not in (0, 1):
+                print(f"mutmut exited with {rc}", file=sys.stderr)
         if a.run != "project" and patterns(a.only, STAGED):
             rc = run_staged(a.only, a.max_children or 1, a.not_killed)
             if rc not in (0, 1):
