@@ -198,3 +198,33 @@ def test_the_price_table_by_hand(calls):
     t = price_table(long, {1: "d"}, "m1", "wet/0.5")
     assert t.iloc[0]["lambda_max_study_nominal"] == pytest.approx(0.086)
     assert t.iloc[0]["x_f_study_nominal"] == 458.0 and t.iloc[0]["worst_x_f_nominal"] == 468.0
+
+
+def test_the_baselines_and_the_problem_hand_on_the_settings_and_threads(calls):
+    member_baselines(MEMBERS, CONDITIONS, settings={"window": 64}, threads=3)
+    assert calls[-1]["settings"] == {"window": 64} and calls[-1]["threads"] == 3
+    p = _problem(settings={"s": 2}, threads=4)
+    p.evaluate(np.array([[0.5]]), "s")
+    assert calls[-1]["settings"] == {"s": 2} and calls[-1]["threads"] == 4
+
+
+def test_the_uncertain_search_follows_its_options(calls):
+    def run(pattern, nm=None, **kw):
+        p = _problem()
+        res = optimise_uncertain(p, {"K_p": 5.0}, pattern, nm, **kw)
+        return res, set(pd.concat(p.records, ignore_index=True)["stage"])
+
+    pat = {"initial_step": 0.125, "min_step": 1e-4, "max_evaluations": 200}
+    # the pattern search's own budget
+    assert run({**pat, "max_evaluations": 6})[0]["evaluations"] == 6
+    # Nelder-Mead only with a positive budget (none given: none)
+    tol = {"xatol": 1e-4, "fatol": 1e-9}
+    assert run(pat, tol)[1] == {"pattern_search"}
+    assert run(pat, {**tol, "max_evaluations": 0})[1] == {"pattern_search"}
+    res, stages = run(pat, {**tol, "max_evaluations": 1})
+    assert stages == {"pattern_search", "nelder_mead"}
+    assert res["evaluations"] == run(pat)[0]["evaluations"] + 1
+    # spread-out starts from the seed: the same seed, the same search
+    a, b = run(pat, starts=3, seed=0)[0], run(pat, starts=3, seed=0)[0]
+    assert a == b
+    assert run(pat, starts=3, seed=5)[0]["evaluations"] != a["evaluations"]

@@ -232,3 +232,55 @@ def test_brake_constants_and_the_lagged_play():
         mb += a * (m12 - mb)
         assert c.brake(P, cs, const) == pytest.approx(mb, rel=1e-12)
         assert cs[c.CS_M12] == pytest.approx(m12, rel=1e-12)
+
+
+def test_pid_error_is_reference_minus_measurement_through_every_term():
+    # sigma_ref 0.25, sigma 0.1: e = 0.15 (a sum would read 0.35); P and I by hand
+    const = c.pid_setup(_p(K_p=40.0, K_I=1000.0, K_D=0.0, P_m=1e9))
+    cs = np.zeros(c.N_CS)
+    assert c.pid(0.25, 0.1, True, cs, const) == pytest.approx(40.0 * 0.15 + 1000.0 * 0.15e-3)
+    assert cs[c.CS_I] == pytest.approx(0.15)
+    # a measurement above the reference: a negative error, nothing commanded, I runs down
+    assert c.pid(0.1, 0.25, False, cs, const) == 0.0
+    assert cs[c.CS_I] == pytest.approx(0.0, abs=1e-15)
+
+
+def test_clamp_held_output_by_hand_with_the_derivative():
+    # e = 0.1 and I = 4.9: I' = 5.1 and u' = 5 + 5.1 + D > P_m = 10 with e > 0, so I is held
+    # and the output is K_p e + I + D = 9.9 + D, inside [0, P_m]
+    K_D, N_d, dt = 1e-3, 100.0, 1e-3
+    const = c.pid_setup(_p(K_p=50.0, K_I=2000.0, K_D=K_D, N_d=N_d, P_m=10.0,
+                           anti_windup="clamp"))
+    cs = np.zeros(c.N_CS)
+    cs[c.CS_I] = 4.9
+    D = K_D * N_d * 0.1 / (1.0 + N_d * dt)  # the derivative's first step from rest at 0
+    assert c.pid(0.1, 0.0, False, cs, const) == pytest.approx(5.0 + 4.9 + D, rel=1e-12)
+    assert cs[c.CS_I] == 4.9 and cs[c.CS_D] == pytest.approx(D, rel=1e-12)
+    # a negative error with u' in (0, 1): not saturated, so the integrator runs down
+    cs = np.zeros(c.N_CS)
+    cs[c.CS_I] = 5.7  # I' = 5.7 - 0.2 = 5.5, u' = -5 + 5.5 = 0.5
+    assert c.pid(-0.1, 0.0, True, cs, const) == pytest.approx(0.5)
+    assert cs[c.CS_I] == pytest.approx(5.5)
+
+
+def test_a_one_period_delay_and_a_slow_first_order_target():
+    # a delay of one period: the command of period k acts at k + 1
+    out, const = _actuate([1.0, 2.0, 3.0], tau_valve=0.0, delay=1e-3)
+    assert const[0] == 1.0
+    np.testing.assert_array_equal(out, [0.0, 1.0, 2.0])
+    # b below 1 rad/s is still a shaped target (b = 0.5: 1 - exp(-0.5 t))
+    const = c.target_setup(_p(sigma_m=0.2, b=0.5, t_brake=0.5, dt_ctrl=1e-3))
+    assert const[1] == 1.0 and const[3] == 0.5
+    assert c.slip_target(400, const) == 0.0
+    assert c.slip_target(2500, const) == pytest.approx(0.2 * (1 - math.exp(-1.0)), rel=1e-12)
+
+
+def test_clamp_at_exactly_zero_output_integrates():
+    # K_I e dt = 2000 x (-0.125) x 1e-3 = -0.25 exactly: I' = 0.25 - 0.25 = 0 and u = 0, not
+    # below zero, so the integrator takes its new value
+    assert 0.25 + 2000.0 * -0.125 * 1e-3 == 0.0
+    const = c.pid_setup(_p(K_p=0.0, K_I=2000.0, K_D=0.0, P_m=10.0, anti_windup="clamp"))
+    cs = np.zeros(c.N_CS)
+    cs[c.CS_I] = 0.25
+    assert c.pid(0.0, 0.125, True, cs, const) == 0.0
+    assert cs[c.CS_I] == 0.0

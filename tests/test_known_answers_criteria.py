@@ -224,3 +224,71 @@ def test_settings_vector_values_and_refusals():
         with pytest.raises(InputError) as e:
             settings_vector(bad)
         assert msg in str(e.value)
+
+
+def _amp(seg):
+    """A frame's amplitudes by NumPy: mean removed, symmetric Hamming, 2|X|/sum(w), the
+    zero and Nyquist bins halved."""
+    w = np.hamming(len(seg))
+    A = 2.0 * np.abs(np.fft.rfft((seg - seg.mean()) * w)) / w.sum()
+    A[0] /= 2.0
+    A[-1] /= 2.0
+    return A
+
+
+def test_regime_and_slip_windows_at_their_edges():
+    n, kb, dt = 260, 50, 0.01
+    t = np.arange(n) * dt
+    sig = np.full(n, 0.1)
+    Mb = np.full(n, 50.0)
+    Mb[kb - 1] = 100.0  # the sample before the onset is higher: no release counted from it
+    Mb[kb + 10] = 99.5  # exactly 0.995 M_sm: at the limit
+    got = criteria_from_series(t, t, np.zeros(n), sig, Mb, kb, dt, {"window": 64,
+                                                                     "overlap": 32},
+                               M_sm=100.0)
+    assert got["torque_limited"] == pytest.approx(1 / 210)
+    assert got["releasing"] == pytest.approx(1 / 209)  # the fall from 99.5 at kb + 11
+    # two braked samples, one fall: releasing 1 / 1
+    got = criteria_from_series(t[:52], t[:52], np.zeros(52), sig[:52],
+                               np.r_[np.zeros(50), 10.0, 5.0], kb, dt, M_sm=100.0)
+    assert got["releasing"] == 1.0
+    # sigma_mean: the samples after k_brake + 200 (the 2 s window); one of them, or none
+    ks = kb + 200
+    s = sig.copy()
+    s[ks + 1] = 0.7
+    got = criteria_from_series(t[:ks + 2], t[:ks + 2], np.zeros(ks + 2), s[:ks + 2],
+                               Mb[:ks + 2], kb, dt)
+    assert got["sigma_mean"] == pytest.approx(0.7)
+    for m in (ks + 1, ks):
+        got = criteria_from_series(t[:m], t[:m], np.zeros(m), s[:m], Mb[:m], kb, dt)
+        assert np.isnan(got["sigma_mean"])
+
+
+def test_stft_frames_and_bins_at_their_edges():
+    # exactly one window of samples: one frame
+    x = np.sin(2 * np.pi * 4 * np.arange(64) / 64)
+    times, freqs, A = gw.stft_amplitude(x, fs=100.0, window=64, overlap=32)
+    assert A.shape == (1, 33)
+    np.testing.assert_allclose(A[0], _amp(x), rtol=1e-9, atol=1e-12)
+    # f_low exactly on bin 4 (6.25 Hz at 100 Hz, 64 samples): bin 4 is read
+    n, kb, dt = 64 * 6, 0, 0.01
+    t = np.arange(n) * dt
+    lam = 0.01 * np.sin(2 * np.pi * 6.25 * t)
+    got = criteria_from_series(t, t, lam, np.zeros(n), np.zeros(n), kb, dt,
+                               {"window": 64, "overlap": 32, "f_low": 6.25, "f_high": 20.0})
+    assert got["A_lambda_max"] == pytest.approx(0.01, rel=2e-3)
+
+
+def test_a_lambda_takes_the_frame_that_starts_at_the_peak():
+    # one spike at k_brake + 32, the start of the second frame (hop 32): that frame and the
+    # later ones count for A_lambda, the first frame (which holds the spike too) does not
+    n, kb, dt = 256, 10, 0.01
+    t = np.arange(n) * dt
+    lam = np.zeros(n)
+    lam[kb + 32] = 1.0
+    got = criteria_from_series(t, t, lam, np.zeros(n), np.zeros(n), kb, dt,
+                               {"window": 64, "overlap": 32, "f_low": 0.0, "f_high": 20.0})
+    assert got["t_lambda_max"] == t[kb + 32]
+    frame1 = _amp(lam[kb + 32:kb + 96])
+    assert got["A_lambda"] == pytest.approx(frame1.max(), rel=1e-9)
+    assert got["A_lambda"] < got["A_lambda_max"] == pytest.approx(_amp(lam[kb:kb + 64]).max())

@@ -182,3 +182,17 @@ def test_the_agreement_table_by_hand():
     assert np.isnan(t.iloc[2]["regression_r2"]) and not t.iloc[2]["regression_trusted"]
     assert list(t.columns) == ["response", "method", "spearman", "top5_shared", "regression_r2",
                                "regression_trusted", "top5_gsa", "top5_regression"]
+
+
+def test_agreement_aligns_the_parameters_by_name():
+    # a response the regression does not have comes first and is skipped; the regression's
+    # rows in the other order: aligned by name, the ranks agree exactly (rho = 1)
+    idx = pd.DataFrame({"response": ["y"] * 4 + ["x_f"] * 4, "method": ["sobol"] * 8,
+                        "parameter": list("abcd") * 2,
+                        "index": [0.1, 0.2, 0.3, 0.4, 0.4, 0.3, 0.2, 0.1]})
+    contrib = pd.DataFrame({"x_f": [10.0, 20.0, 30.0, 40.0]}, index=list("dcba"))
+    fits = pd.DataFrame({"response": ["x_f"], "r2": [0.9]})
+    rows = agreement(idx, contrib, fits).to_dict("records")
+    assert rows == [{"response": "x_f", "method": "sobol", "spearman": 1.0, "top5_shared": 4,
+                     "regression_r2": 0.9, "regression_trusted": True,
+                     "top5_gsa": "a, b, c, d", "top5_regression": "a, b, c, d"}]

@@ -212,3 +212,82 @@ def test_the_step_rule_by_hand():
     # no positive rate bound: the step is dt
     assert substeps((0.0, 1e-12, 0.0, 0.0, 0.0, 0.0, 2.0, 1.0, 1e-4, 1e-3), P, TAB, -1e12,
                     R_g, 20.0, 0.1, 50.0, 1000.0) == 10
+
+
+@pytest.mark.parametrize("v, slip, M_b, h", [(60.0, 0.02, 3000.0, 1e-3),
+                                             (3.114, 0.014, 5428.0, 1e-3),
+                                             (8.0, 0.3, 9000.0, 5e-4)])
+def test_the_exponential_step_with_the_strut_walked_out(v, slip, M_b, h):
+    # lambda = 0.03 rad: the friction now also drives the vertical and the stroke's speeds
+    # (a[7] = sin(lambda) du, a[10] = -sin(lambda) / m_s) and reads the stroke's (b[10]);
+    # at lambda = 0 these entries vanish and no step above could see them
+    y = _state(v, slip)
+    y[2] = 0.03
+    A = rank_one(y, M_b)
+    assert A[7, 6] != 0.0 and A[10, 6] != 0.0 and A[6, 10] != 0.0
+    got = y.copy()
+    k1, k2, k3, k4, tmp = _work()
+    etd4_step(got, P, M_b, h, k1, k2, k3, k4, tmp, TAB, np.zeros(model.N_AB))
+    ref = etdrk4(y, M_b, h)
+    np.testing.assert_allclose(got - y, ref - y, rtol=1e-8, atol=1e-13 * np.abs(ref).max())
+
+
+def test_the_stick_rule_at_its_edges():
+    def period(y, M_b, etd):
+        got = y.copy()
+        k1, k2, k3, k4, tmp = _work()
+        ab = np.zeros(model.N_AB)
+        model.rhs_linearised(got, P, M_b, k1, TAB, ab)
+        advance(got, P, M_b, 1, 1e-3, etd, k1, k2, k3, k4, tmp, TAB, ab)
+        return got
+
+    # a tyre already stuck (omega_t = 0), the hub behind it: held at zero under any brake
+    # torque, however small; without the brake it turns backwards
+    y = _state(5.0, 0.999)
+    y[9], y[11] = -1000.0, 0.0
+    for etd in (True, False):
+        assert period(y, 2.0e5, etd)[11] == 0.0
+        assert period(y, 0.5, etd)[11] == 0.0
+        assert period(y, 0.0, etd)[11] < 0.0
+    # a slow tyre that keeps turning forwards (below 1 rad/s) is left as it is
+    y = _state(0.3, 0.1)
+    assert 0.0 < y[11] < 1.0
+    for etd in (True, False):
+        assert 0.0 < period(y, 10.0, etd)[11] < 1.0
+
+
+def test_the_step_rule_for_a_slow_mode_and_a_light_brake():
+    R_g = 0.35
+    # F_z where the rate bound is 0.5 /s (it is linear in F_z): a rate below 1 still bounds
+    # the step, factor / rate = 0.25 ms, four steps a period
+    r0, r1 = (model.slip_rate_bound(F, R_g, 20.0, P) for F in (0.0, 1.0e5))
+    F_z = 1.0e5 * (0.5 - r0) / (r1 - r0)
+    rate = model.slip_rate_bound(F_z, R_g, 20.0, P)
+    assert rate == pytest.approx(0.5)
+    c = (0.0, 0.25e-3 * rate, 0.0, 0.0, 0.0, 0.0, 0.5, 0.2e-3, 1e-3, 1e-3)
+    assert substeps(c, P, TAB, F_z, R_g, 20.0, 0.1, 50.0, 1000.0) == 4
+    # a skid towards lock under a brake torque below 1 N m still takes the lock step
+    assert substeps(c, P, TAB, F_z, R_g, 20.0, 0.6, 50.0, 0.5) == 5
+    assert substeps(c, P, TAB, F_z, R_g, 20.0, 0.6, 50.0, 0.0) == 4
+
+
+def test_the_exponential_weights_are_capped_at_z_700():
+    # beyond z = 700 (e^z near the largest double) the weights are those of z = 700, finite
+    from gearwalk.kernel.integrator import etd_weights
+
+    capped = etd_weights(700.0)
+    assert all(np.isfinite(capped))
+    assert etd_weights(705.0) == capped and etd_weights(1.0e4) == capped
+    assert etd_weights(699.0) != capped
+
+
+def test_the_fine_band_reads_the_friction_slope_beyond_the_table():
+    # a slip outside the friction table (|sigma| > 2) takes the slope from the formula with the
+    # run's parameters: past the peak it is below the band's limit, so the band's step
+    F_z, R_g = 1.5e5, 0.35
+    rate = model.slip_rate_bound(F_z, R_g, 20.0, P)
+    slope0 = abs(P[INDEX["mu_D"]] * P[INDEX["mu_C"]] * P[INDEX["mu_B"]])
+    c = (1.0, 0.3e-3 * rate, 25.0, 5.0, 0.15 * slope0, 0.45e-3 * rate, 9.0, 0.2e-3, 1e-3, 1e-3)
+    assert model.mu_slope_interp(2.5, TAB, P) < 0.15 * slope0
+    assert substeps(c, P, TAB, F_z, R_g, 20.0, 2.5, 50.0, 1000.0) == 3
+    assert substeps(c, P, TAB, F_z, R_g, 20.0, 0.0, 50.0, 1000.0) == 4  # at the curve's foot

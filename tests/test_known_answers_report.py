@@ -236,3 +236,181 @@ def test_study_summary_counts_and_sections():
     assert s["uncertain"]["conditions"] == ["dry/0.5"]
     assert s["uncertain"]["price"][1]["worst_lambda_max"] == 0.06
     assert s["uncertain"]["text"][0].startswith("Over the 4 admissible calibrations x 1 ")
+
+
+def test_study_summary_keeps_every_reported_column_and_only_those():
+    # every column summary.json reports, in its order, and one that it does not
+    cols = ["rank", "form", "groups_met", "n_met", "n_targets", "B_statements",
+            "B_designs_feasible", "C_min_spearman", "C_gains_lambda_pct", "D_frequencies",
+            "J_all", "worst", "values", "ties"]
+    ranking = pd.DataFrame([{"junk": -1, **{c: i for i, c in enumerate(cols)}}])
+    keep = ["parameter", "value", "fitted", "J_A", "n_met", "meets_A", "worst",
+            "B_statements", "B_designs_feasible", "gains_lambda", "min_spearman",
+            "spearman_x_f", "spearman_A_lambda"]
+    trade = pd.DataFrame([{"other": 9, **{c: 10 + i for i, c in enumerate(keep)},
+                           "not_spearman_x_f": 1}])
+    d = {"table2": pd.DataFrame({"quantity": ["x_f", "lambda_max"], "paper_model": [488.4, 0.1],
+                                 "this_model": [500.0, 0.1234], "error_vs_paper_model_pct":
+                                 [2.375, 23.4]}),
+         "optima": {}, "ensemble": [], "front": pd.DataFrame(),
+         "identification": {"study_model": {}}, "robustness_claims": [],
+         "ranking": ranking, "baseline": BASE, "tradeoff": trade}
+    s = study_summary(d)
+    assert s["ranking"] == [{c: i for i, c in enumerate(cols)}]
+    assert list(s["ranking"][0]) == cols
+    assert s["tradeoff"] == [{c: 10 + i for i, c in enumerate(keep)}]
+    assert s["best_form"] is None
+    # the verdict rows' numbers as the report writes them, their words as they are (not
+    # HTML-escaped: summary.json is no page)
+    v = s["verdicts"]
+    assert [r["verdict"] for r in v] == ["reproduced", "not"]
+    assert v[0]["paper"] == "488.4" and v[0]["ours"] == "500.0" and v[1]["ours"] == "0.1234"
+    assert v[0]["difference"] == "+2.4 %" and v[1]["difference"] == "+23.4 %"
+    assert v[0]["note"] == "baseline model against the paper's model"
+    assert s["counts"] == {"reproduced": 1, "partly": 0, "not": 1}
+    # another reference: its name in the summary and in the rows' notes
+    s = study_summary(d, Reference("Smith's rig"))
+    assert s["reference"] == "Smith's rig"
+    assert s["verdicts"][0]["note"] == "baseline model against Smith's rig"
+    # no trade-off, no optima, no price table (absent or empty): no sections
+    for empty in (None, pd.DataFrame()):
+        s = study_summary({**d, "tradeoff": empty, "tables4_6": empty,
+                           "uncertain_price": empty})
+        assert "tradeoff" not in s and "optima" not in s and "uncertain" not in s
+    # a price table without the run's members and conditions: empty lists, not None
+    s = study_summary({**d, "uncertain_price": _price()})
+    assert s["uncertain"]["members"] == [] and s["uncertain"]["conditions"] == []
+    assert s["uncertain"]["text"][0].startswith("Over the 0 admissible calibrations x 0 ")
+
+
+def test_case_summary_braking_distance_change_by_hand():
+    # x_f 550 against the baseline's 500: +10.0 % (and -10.0 % for 450)
+    longer, shorter = case_summaries({
+        "a": _opt("lambda_max", {"x_f": 550.0}), "b": _opt("lambda_max", {"x_f": 450.0})}, BASE)
+    assert "; x_f 550.0 m (+10.0 %);" in longer["text"]
+    assert "; x_f 450.0 m (-10.0 %);" in shorter["text"]
+
+
+def test_pareto_data_carries_every_criterion_of_the_front():
+    front = pd.DataFrame({"K_p": [1.0], "x_f": [480.0], "lambda_max": [0.06],
+                          "A_lambda": [0.02], "A_lambda_hf": [0.004], "A_Mb_hf": [120.0],
+                          "other": [7.0]})
+    assert pareto_data(front, PAPER, BASE)["ours"] == [
+        {"K_p": 1.0, "x_f": 480.0, "lambda_max": 0.06, "A_lambda": 0.02, "A_lambda_hf": 0.004,
+         "A_Mb_hf": 120.0}]
+
+
+def test_spread_pick_keeps_the_fronts_columns():
+    front = pd.DataFrame({"x_f": [400.0, 401.0, 402.0, 450.0, 500.0], "id": range(5)})
+    assert list(spread_pick(front, 3).columns) == ["x_f", "id"]
+    assert list(spread_pick(front, 5).columns) == ["x_f", "id"]
+
+
+def test_robust_summary_without_a_baseline_in_the_grids_order():
+    # the conditions as the picks list them (wet first, not sorted), no baseline: its longest
+    # x_f is "nan"; the worst case 0.066 against 0.060 rad (+10.0 %), x_f 495 against 450 m
+    # (+10.0 %)
+    rows = [{"design": d, "condition": c, "runway": c.split("/")[0], "lambda_max": la,
+             "x_f": x} for d, c, la, x in (("nominal pick", "wet/0.5", 0.060, 450.0),
+                                            ("nominal pick", "dry/0.5", 0.050, 400.0),
+                                            ("robust pick", "wet/0.5", 0.066, 495.0),
+                                            ("robust pick", "dry/0.5", 0.055, 420.0))]
+    wide, text = robust_summary(pd.DataFrame(rows))
+    assert list(wide["condition"]) == ["wet/0.5", "dry/0.5"]
+    assert text == [
+        "Worst case over every condition: lambda_max 0.0660 rad for the robust pick against "
+        "0.0600 rad for the nominal pick (+10.0 %).",
+        "Price of robustness on the nominal condition (wet/0.5): x_f 495.0 m against 450.0 m "
+        "(+10.0 %), lambda_max 0.0660 against 0.0600 rad (+10.0 %).",
+        "wet: longest x_f over the sink speeds, robust pick 495 m, nominal pick 450 m, "
+        "baseline nan m.",
+        "dry: longest x_f over the sink speeds, robust pick 420 m, nominal pick 400 m, "
+        "baseline nan m."]
+
+
+def _price_of(rows):
+    cols = ["design", "worst_lambda_max", "worst_x_f_nominal", "lambda_max_study_nominal",
+            "x_f_study_nominal", "all_ok"]
+    return pd.DataFrame([dict(zip(cols, r)) for r in rows])
+
+
+def test_uncertain_summary_of_the_other_candidates_by_hand():
+    # no nominal optimum: the runway-robust pick is the comparison; no per-calibration
+    # column: every design meets Eqs. 15-18 on all 3; the runway-robust pick has the lower
+    # worst case but does not stop everywhere, so the front pick is the pick (+5.0 %)
+    p = _price_of([("baseline", 0.080, 500.0, 0.072, 466.0, True),
+                   ("runway-robust pick", 0.060, 480.0, 0.052, 465.0, False),
+                   ("uncertainty-robust front pick", 0.063, 490.0, 0.055, 470.0, True)])
+    assert uncertain_summary(p, {"members": ["a", "b", "c"], "conditions": [1, 2]}) == [
+        "Over the 3 admissible calibrations x 2 conditions the worst peak gear walk is 0.0800 "
+        "rad for the baseline, 0.0600 rad for the runway-robust pick, 0.0630 rad for the "
+        "uncertainty-robust front pick.",
+        "Calibrations on which each design meets Eqs. 15-18 against the calibration's own "
+        "baseline: baseline 3 of 3, runway-robust pick 3 of 3, uncertainty-robust front pick "
+        "3 of 3.",
+        "A practitioner who cannot know which calibration is the truth should take the "
+        "uncertainty-robust front pick: the lowest worst case (0.0630 rad, +5.0 % against the "
+        "runway-robust pick) of the designs that keep Eqs. 15-18 on every calibration and stop "
+        "on every condition. On the study's own model at the nominal condition it gives "
+        "lambda_max 0.0550 rad and x_f 470.0 m (the runway-robust pick: 0.0520 rad, 465.0 m)."]
+    # three designs that keep them: the lowest worst case of the three is the pick
+    p = _price_of([("nominal optimum", 0.064, 480.0, 0.050, 464.0, True),
+                   ("uncertainty-robust optimum", 0.062, 480.0, 0.050, 464.0, True),
+                   ("uncertainty-robust front pick", 0.061, 480.0, 0.050, 464.0, True)])
+    out = uncertain_summary(p, {"members": ["a"], "conditions": [1]})
+    assert out[-1].startswith("A practitioner who cannot know which calibration is the truth "
+                              "should take the uncertainty-robust front pick: the lowest worst "
+                              "case (0.0610 rad, -4.7 % against the nominal optimum)")
+
+
+def test_uncertain_summary_without_a_robust_optimum_row():
+    # the search's closest miss is named only when its row is there
+    p = _price_of([("baseline", 0.080, 500.0, 0.072, 466.0, True),
+                   ("nominal optimum", 0.060, 550.0, 0.050, 464.0, True)])
+    p["members_meeting_eqs_15_18"] = [2, 1]
+    p["max_violation"] = [0.0, 0.5]
+    p["max_violation_at"] = ["", "x_f@m2"]
+    out = uncertain_summary(p, {"members": ["a", "b"], "conditions": [1]})
+    assert out[1] == ("Calibrations on which each design meets Eqs. 15-18 against the "
+                      "calibration's own baseline: baseline 2 of 2, nominal optimum 1 of 2 "
+                      "(worst: x_f@m2 exceeded by 50.0 %).")
+    assert out[2] == ("No optimised design keeps Eqs. 15-18 on every calibration: the "
+                      "uncertainty-robust search found none.")
+
+
+def test_robust_summary_with_a_pick_missing_on_a_runway():
+    # no robust pick on the icy runway, no nominal pick on the wet one: "nan m"
+    p = _picks()
+    p = p[~((p["design"] == "robust pick") & (p["runway"] == "icy"))]
+    wet = pd.DataFrame([{"design": d, "condition": "wet/0.5", "runway": "wet",
+                         "lambda_max": 0.06, "x_f": x}
+                        for d, x in (("robust pick", 700.0), ("baseline", 710.0))])
+    _, text = robust_summary(pd.concat([p, wet], ignore_index=True))
+    assert text[3] == ("icy: longest x_f over the sink speeds, robust pick nan m, nominal pick "
+                       "900 m, baseline 1000 m.")
+    assert text[4] == ("wet: longest x_f over the sink speeds, robust pick 700 m, nominal pick "
+                       "nan m, baseline 710 m.")
+
+
+def test_uncertain_summary_names_the_design_meeting_the_most_calibrations():
+    # nobody meets Eqs. 15-18 on all four; the runway-robust pick meets them on the most (3),
+    # the nominal optimum has the lowest worst case; the closest miss of the robust search is
+    # x_f@m3 by 50 %
+    p = _price_of([("baseline", 0.080, 500.0, 0.072, 466.0, True),
+                   ("nominal optimum", 0.060, 550.0, 0.050, 464.0, True),
+                   ("runway-robust pick", 0.070, 520.0, 0.055, 465.0, True),
+                   ("uncertainty-robust optimum", 0.065, 530.0, 0.052, 460.0, True)])
+    p["members_meeting_eqs_15_18"] = [2, 1, 3, 2]
+    p["max_violation"] = [0.1, 0.25, 0.05, 0.5]
+    p["max_violation_at"] = ["x_f@m1", "x_f@m2", "A_lambda@m4", "x_f@m3"]
+    info = {"members": ["a", "b", "c", "d"], "conditions": [1]}
+    out = uncertain_summary(p, info)
+    assert out[2] == ("No optimised design keeps Eqs. 15-18 on every calibration: the "
+                      "uncertainty-robust search found none (the closest exceeds x_f@m3 by "
+                      "50.0 %).")
+    most = ("take the runway-robust pick if Eqs. 15-18 must hold on as many calibrations as "
+            "can be (3 of 4; worst case 0.0700 rad), or take the nominal optimum")
+    assert most in out[4]
+    # without the violations: the most calibrations alone decide
+    out = uncertain_summary(p.drop(columns=["max_violation", "max_violation_at"]), info)
+    assert most in out[4]

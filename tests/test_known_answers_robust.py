@@ -225,3 +225,22 @@ def test_pareto_pick_edges_by_hand():
     # the robust front's columns
     assert pareto_pick(front, ["K_p"], 480.0, x_f_col="xn", lam_col="wl") == {"K_p": 3.0}
     assert pareto_pick(front, ["K_p"], 465.0, "xn", "wl") == {"K_p": 4.0}
+
+
+def test_the_picks_and_the_robust_problem_hand_on_the_settings_and_threads(calls):
+    picks_table({"baseline": {}}, CONDITIONS[:1], {"m": 2}, settings={"window": 64},
+                threads=3)
+    assert calls[-1]["settings"] == {"window": 64} and calls[-1]["threads"] == 3
+    p = _problem(settings={"s": 2}, threads=4)
+    p.evaluate(np.array([[0.5]]), "test")
+    assert calls[-1]["settings"] == {"s": 2} and calls[-1]["threads"] == 4
+
+
+def test_sweeps_label_the_models_own_runway_and_sink_speed(monkeypatch):
+    class Result:
+        def to_frame(self):
+            return pd.DataFrame({"t": [0.0], "x_f": [1.0]})
+
+    monkeypatch.setattr(robustness, "simulate", lambda over, model="x": Result())
+    s = sweeps("d", {}, ["icy"], [2.0], {"runway": "wet", "sink_speed": 1.5})
+    assert list(s["runway"]) == ["icy", "wet"] and list(s["sink_speed"]) == [1.5, 2.0]

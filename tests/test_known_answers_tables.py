@@ -282,3 +282,13 @@ def test_tables_4_to_6_as_the_workflow_writes_them(tmp_path, monkeypatch):
     assert s["x_f_change_pct"] == pytest.approx(1.0) and bool(s["feasible"]) is False
     assert pd.isna(s["flags"]) and s["x_f_wet"] == 550.0 and s["lambda_max_wet"] == \
         pytest.approx(0.072)
+
+
+def test_optimum_flags_write_large_bounds_without_decimals():
+    from gearwalk.analysis.optimisation import optimum_flags
+
+    # 10 000.7 and more: no decimals (10001); below: as %g
+    assert optimum_flags({"K_I": 10000.7}, {"K_I": [0.0, 10000.7]}, {}) == [
+        "K_I on its upper bound (10001)"]
+    assert optimum_flags({"K_I": 9999.5}, {"K_I": [0.0, 9999.5]}, {}) == [
+        "K_I on its upper bound (9999.5)"]
