@@ -17,11 +17,10 @@ from gearwalk.presentation.verdicts import (
     _top,
     group_verdicts,
     improvement_verdict,
-    regime_banner,
-    regime_faults,
     robustness_claims,
     verdicts,
 )
+from gearwalk.presentation.regime import regime_banner, regime_faults
 
 FEEDBACK_HOLDS = ("the feedback gains alone buy little (Section 5.1.2: 'changes little'; ours "
                   "below 5 %)")
