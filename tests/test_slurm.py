@@ -81,8 +81,9 @@ def cluster_cmd(wd, *args):
             "--set-threads", *node_threads(), "--max-threads", str(os.cpu_count()),
             # no slurmdbd: job states from squeue (the node keeps them for MinJobAge = 600 s)
             "--slurm-status-command", "squeue",
-            # the first status check 3 s after a submission, not 40 (the jobs are short)
-            "--slurm-init-seconds-before-status-checks", "3",
+            # the first status check 1 s after a submission, not 40 (the jobs are short, and
+            # squeue knows a job as soon as sbatch returns)
+            "--slurm-init-seconds-before-status-checks", "1",
             # and every 2 s after, not 10: a chain of short jobs waited ~5 s per link
             "--seconds-between-status-checks", "2",
             "--slurm-keep-successful-logs"]
