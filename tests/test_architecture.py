@@ -21,20 +21,24 @@ def _modules():
     return out
 
 
+def _from_module(name, f, node):
+    """The module an ``ast.ImportFrom`` in module ``name`` (file ``f``) imports from."""
+    if not node.level:
+        return node.module or ""
+    pkg = name.split(".") if f.name == "__init__.py" else name.split(".")[:-1]
+    base = pkg[:len(pkg) - node.level + 1]  # relative: from the module's package up
+    return ".".join(base + ([node.module] if node.module else []))
+
+
 def _imports(mods):
     """``{module: [(imported module, name, line)]}`` of every import of a gearwalk module,
     at any depth of the code (function-level imports included)."""
     out = {}
     for name, f in mods.items():
         found = []
-        pkg = name.split(".") if f.name == "__init__.py" else name.split(".")[:-1]
         for node in ast.walk(ast.parse(f.read_text())):
             if isinstance(node, ast.ImportFrom):
-                if node.level:  # relative: from the module's package up
-                    base = pkg[:len(pkg) - node.level + 1]
-                    module = ".".join(base + ([node.module] if node.module else []))
-                else:
-                    module = node.module or ""
+                module = _from_module(name, f, node)
                 if not module.startswith("gearwalk"):
                     continue
                 for a in node.names:
@@ -65,9 +69,7 @@ def test_no_private_name_of_another_module_is_used():
         names = {}  # local name -> the gearwalk module it is
         for node in ast.walk(tree):
             if isinstance(node, ast.ImportFrom):
-                pkg = m.split(".") if f.name == "__init__.py" else m.split(".")[:-1]
-                base = (".".join(pkg[:len(pkg) - node.level + 1] + ([node.module] if
-                        node.module else [])) if node.level else node.module or "")
+                base = _from_module(m, f, node)
                 for a in node.names:
                     if f"{base}.{a.name}" in mods:
                         names[a.asname or a.name] = f"{base}.{a.name}"

@@ -210,6 +210,21 @@ def write_parquet(df: pd.DataFrame, path, units: dict | None = None,
         pq.write_table(table, tmp, write_page_checksum=True)
 
 
+def regular_file(path, allowed: str) -> Path:
+    """``path`` as a Path when it is a regular file to read; else a
+    :class:`ResultFileError` saying what it is (a directory, a pipe or device, nothing) and
+    what is ``allowed`` ("a Parquet file")."""
+    path = Path(path)
+    if path.is_dir():
+        raise ResultFileError(f"{path}: is a directory; allowed: {allowed}")
+    if path.exists() and not path.is_file():
+        raise ResultFileError(f"{path}: not a regular file (a pipe or device); allowed: "
+                              f"{allowed}")
+    if not path.is_file():
+        raise ResultFileError(f"{path}: no such file")
+    return path
+
+
 def read_parquet(path, verify: bool = True) -> pd.DataFrame:
     """Read a Parquet file, verified; its gearwalk metadata is put in
     ``df.attrs["gearwalk"]`` (package, version, ``units`` of the columns, the job that wrote
@@ -221,14 +236,7 @@ def read_parquet(path, verify: bool = True) -> pd.DataFrame:
         When the file is missing, unreadable, fails a page checksum, or its
         content does not match the digest written with it.
     """
-    path = Path(path)
-    if path.is_dir():
-        raise ResultFileError(f"{path}: is a directory; allowed: a Parquet file")
-    if path.exists() and not path.is_file():
-        raise ResultFileError(f"{path}: not a regular file (a pipe or device); allowed: a "
-                              "Parquet file")
-    if not path.is_file():
-        raise ResultFileError(f"{path}: no such file")
+    path = regular_file(path, "a Parquet file")
     try:
         table = pq.read_table(path, page_checksum_verification=True)
         raw = (table.schema.metadata or {}).get(META_KEY)
@@ -325,6 +333,12 @@ def read_json(path, verify: bool = True):
         Naming the file, when it is missing, not valid JSON (e.g. truncated) or, with
         ``verify``, its content does not match its digest (edited or corrupted).
     """
+    return read_json_provenance(path, verify)[0]
+
+
+def read_json_provenance(path, verify: bool = True) -> tuple:
+    """A JSON result read once: ``(content, provenance block)``, the block None when the
+    file has none (not written by gearwalk); raises as :func:`read_json`."""
     path = Path(path)
     try:
         obj = json.loads(path.read_text())
@@ -332,23 +346,73 @@ def read_json(path, verify: bool = True):
         raise ResultFileError(f"{path}: no such file") from None
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise ResultFileError(f"{path}: not valid JSON (truncated or corrupt: {exc})") from None
+    prov = None
     if isinstance(obj, dict) and JSON_KEY in obj:
         prov = obj.pop(JSON_KEY)
         if verify and (not isinstance(prov, dict) or prov.get("digest") != _json_digest(obj)):
             raise ResultFileError(f"{path}: content does not match its digest (the file was "
                                   "edited or corrupted)")
-    return obj
+    return obj, prov
 
 
 VERIFIED = ".verified.json"  # what was found good: size, times, inode, expected settings
 FUTURE_SLACK = 60.0  # s: a result dated further ahead than this is refused (clock skew)
 
 
-def _csv_provenance_path(path) -> Path:
+def csv_provenance_path(path) -> Path:
     """The hidden file beside a CSV result that holds the SHA-256 of its bytes and the
     job that wrote it."""
     path = Path(path)
     return path.with_name(f".{path.name}.provenance.json")
+
+
+def csv_provenance(path) -> dict | None:
+    """What the hidden file beside a CSV result records (``sha256`` of its bytes, the job
+    that wrote it), None when there is none; :class:`ResultFileError` when it is damaged."""
+    side = csv_provenance_path(path)
+    try:
+        prov = json.loads(side.read_text())
+    except FileNotFoundError:
+        return None
+    except (OSError, ValueError):
+        raise ResultFileError(f"{path}: its provenance {side.name} is damaged") from None
+    return prov if isinstance(prov, dict) else {}
+
+
+def csv_matches(path, prov: dict) -> bool:
+    """Whether a CSV's bytes are the ones its provenance (:func:`csv_provenance`) records."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest() == prov.get("sha256")
+
+
+def units_path(path) -> Path:
+    """The ``<name>.units.json`` beside a CSV result: its columns' units."""
+    return Path(path).with_suffix(".units.json")
+
+
+def read_csv(path) -> pd.DataFrame:
+    """A CSV result with its columns' units (from :func:`units_path`, empty without one) in
+    ``df.attrs["gearwalk"]["units"]``, as :func:`read_parquet` puts a Parquet file's.
+
+    Raises
+    ------
+    ResultFileError
+        When the table or its units file cannot be read (not text, truncated, corrupt).
+    """
+    path = Path(path)
+    try:
+        df = pd.read_csv(path)
+    except (UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+        raise ResultFileError(f"{path}: unreadable or corrupt CSV file "
+                              f"({' '.join(str(exc).split())})") from None
+    units, side = {}, units_path(path)
+    if side.is_file():
+        try:
+            units = json.loads(side.read_text())
+        except (json.JSONDecodeError, UnicodeDecodeError):
+            raise ResultFileError(f"{side}: the CSV's units file is not valid JSON (truncated "
+                                  "or corrupt)") from None
+    df.attrs["gearwalk"] = {"units": units, "file": path.name}
+    return df
 
 
 @dataclass(frozen=True)
@@ -398,28 +462,18 @@ def _content_provenance(f: Path) -> dict:
     (``rule``, ``output``, ``wildcards``, ``params``; absent keys for a file written
     outside a job). Raises :class:`ResultFileError` naming the fault."""
     if f.suffix == ".json":
-        text = f.read_text()
-        try:
-            obj = json.loads(text)
-        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-            raise ResultFileError(f"{f}: not valid JSON (truncated or corrupt: {exc})") from None
-        if not isinstance(obj, dict) or JSON_KEY not in obj:
+        _, prov = read_json_provenance(f)  # a block that does not match its digest raises
+        if prov is None:
             raise ResultFileError(f"{f}: no provenance block (truncated, edited by hand, or not "
                                   "written by the workflow)")
-        read_json(f)
-        prov = obj[JSON_KEY]
         return prov if isinstance(prov, dict) else {}
     if f.suffix == ".csv":
-        side = _csv_provenance_path(f)
-        try:
-            prov = json.loads(side.read_text())
-        except FileNotFoundError:
-            raise ResultFileError(f"{f}: no provenance beside it ({side.name} is missing: the "
-                                  "table was edited, or not written by the workflow)") from None
-        except (OSError, ValueError):
-            raise ResultFileError(f"{f}: its provenance {side.name} is damaged") from None
-        if not isinstance(prov, dict) or \
-                hashlib.sha256(f.read_bytes()).hexdigest() != prov.get("sha256"):
+        prov = csv_provenance(f)
+        if prov is None:
+            raise ResultFileError(f"{f}: no provenance beside it "
+                                  f"({csv_provenance_path(f).name} is missing: the table was "
+                                  "edited, or not written by the workflow)")
+        if not csv_matches(f, prov):
             raise ResultFileError(f"{f}: content does not match its digest (edited or "
                                   "corrupted)")
         return prov
@@ -537,7 +591,7 @@ def verify_results(folder, outputs, delete: bool = True) -> list[str]:
             out.append(f"{exc}: deleted, to be made again")
             f.unlink(missing_ok=True)
             if f.suffix == ".csv":
-                _csv_provenance_path(f).unlink(missing_ok=True)
+                csv_provenance_path(f).unlink(missing_ok=True)
     if blocked:
         raise ResultFileError("; ".join(blocked) + "; allowed: a file at each result's path "
                               "and a folder at each of the workflow's folders (remove or "
@@ -586,15 +640,14 @@ def write_csv(df: pd.DataFrame, path, **kw) -> None:
     with atomic_path(path) as tmp:
         df.to_csv(tmp, **kw)
         digest = hashlib.sha256(tmp.read_bytes()).hexdigest()
-    with atomic_path(_csv_provenance_path(path)) as tmp:  # checked at workflow start
+    with atomic_path(csv_provenance_path(path)) as tmp:  # checked at workflow start
         tmp.write_text(json.dumps({"sha256": digest, **job_provenance(path)},
                                   sort_keys=True) + "\n")
     cols = list(df.columns) + ([df.index.name] if kw.get("index", True) and df.index.name
                                else [])
     units = csv_units(cols)
     if units:
-        side = Path(path).with_suffix(".units.json")
-        with atomic_path(side) as tmp:
+        with atomic_path(units_path(path)) as tmp:
             tmp.write_text(json.dumps(units, indent=1) + "\n")
 
 

@@ -367,54 +367,34 @@ def _inspect_parquet(path: Path, full: bool) -> None:
 
 
 def _inspect_csv(path: Path, full: bool) -> None:
-    import hashlib
+    from ..io import (ResultFileError, csv_matches, csv_provenance, csv_provenance_path,
+                      read_csv, units_path)
 
-    import pandas as pd
-
-    from ..io import ResultFileError
-
-    try:
-        raw = path.read_bytes()
-        df = pd.read_csv(path)
-    except (UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
-        raise ResultFileError(f"{path}: unreadable or corrupt CSV file "
-                              f"({' '.join(str(exc).split())})") from None
-    units, side = {}, path.with_suffix(".units.json")
-    if side.is_file():
-        try:
-            units = json.loads(side.read_text())
-        except (json.JSONDecodeError, UnicodeDecodeError):
-            raise ResultFileError(f"{side}: the CSV's units file is not valid JSON (truncated "
-                                  "or corrupt)") from None
-    prov_file = path.with_name(f".{path.name}.provenance.json")
+    df = read_csv(path)
+    units = df.attrs["gearwalk"]["units"]
     print(f"{path}: CSV table, {len(df)} rows x {len(df.columns)} columns"
-          + (f"; units from {side.name}" if units else ""))
-    if prov_file.is_file():
-        try:
-            prov = json.loads(prov_file.read_text())
-        except (json.JSONDecodeError, UnicodeDecodeError):
-            prov = {}
-        if prov.get("sha256") == hashlib.sha256(raw).hexdigest():
-            print(f"verified: its bytes match the SHA-256 that {prov_file.name} records"
-                  + (f" (rule {prov['rule']})" if prov.get("rule") else ""))
-        else:
-            print(f"CHANGED: its bytes do not match the SHA-256 in {prov_file.name} (edited "
-                  "after the study wrote it)")
-    else:
+          + (f"; units from {units_path(path).name}" if units else ""))
+    try:
+        prov = csv_provenance(path)
+    except ResultFileError:  # damaged: it vouches for nothing
+        prov = {}
+    side = csv_provenance_path(path).name
+    if prov is None:
         print("UNVERIFIED: no provenance file beside it (not written by gearwalk)")
+    elif csv_matches(path, prov):
+        print(f"verified: its bytes match the SHA-256 that {side} records"
+              + (f" (rule {prov['rule']})" if prov.get("rule") else ""))
+    else:
+        print(f"CHANGED: its bytes do not match the SHA-256 in {side} (edited after the study "
+              "wrote it)")
     _columns_of(df, units)
     _summary_of(df, full)
 
 
 def _inspect_json(path: Path, full: bool) -> None:
-    from ..io import JSON_KEY, ResultFileError, read_json
+    from ..io import read_json_provenance
 
-    try:
-        block = json.loads(path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise ResultFileError(f"{path}: not valid JSON (truncated or corrupt: {exc})") from None
-    prov = block.get(JSON_KEY) if isinstance(block, dict) else None
-    obj = read_json(path)  # verifies the digest: an edited result is an error
+    obj, prov = read_json_provenance(path)  # an edited result is an error
     if path.name.endswith(".units.json"):
         kind = f"the units of {path.name[: -len('.units.json')]}.csv"
     elif isinstance(obj, dict):
@@ -439,16 +419,9 @@ def _inspect_json(path: Path, full: bool) -> None:
 
 
 def _cmd_inspect(args) -> int:
-    from ..io import ResultFileError
+    from ..io import regular_file
 
-    path = Path(args.path)
-    if path.is_dir():
-        raise ResultFileError(f"{path}: is a directory; allowed: a Parquet, CSV or JSON result")
-    if path.exists() and not path.is_file():
-        raise ResultFileError(f"{path}: not a regular file (a pipe or device); allowed: a "
-                              "Parquet, CSV or JSON result")
-    if not path.is_file():
-        raise ResultFileError(f"{path}: no such file")
+    path = regular_file(args.path, "a Parquet, CSV or JSON result")
     suffix = path.suffix.lower()
     if suffix == ".csv":
         _inspect_csv(path, args.full)

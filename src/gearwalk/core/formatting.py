@@ -7,7 +7,19 @@ import math
 
 import numpy as np
 
-__all__ = ["fmt"]
+__all__ = ["fmt", "power_of_ten"]
+
+_SUPERSCRIPT = str.maketrans("-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u2074\u2075"
+                                            "\u2076\u2077\u2078\u2079")
+
+
+def power_of_ten(text: str) -> str:
+    """A number Python writes with an exponent, as a reader writes it: ``"5.3e-05"`` as
+    ``5.3×10⁻⁵``; text without an exponent unchanged."""
+    if "e" not in text:
+        return text
+    m, e = text.split("e")
+    return f"{m}\u00d710{str(int(e)).translate(_SUPERSCRIPT)}"
 
 
 def fmt(v, digits: int = 4, escape: bool = True) -> str:
@@ -29,8 +41,6 @@ def fmt(v, digits: int = 4, escape: bool = True) -> str:
     if a >= 1000:
         return f"{v:,.0f}".replace(",", "\u202f")
     if a < 1e-4:  # 5.3e-05 as 5.3×10⁻⁵
-        m, e = f"{v:.1e}".split("e")
-        sup = str.maketrans("-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u2074\u2075\u2076\u2077\u2078\u2079")
-        return f"{m}\u00d710{str(int(e)).translate(sup)}"
+        return power_of_ten(f"{v:.1e}")
     dec = max(0, digits - 1 - int(math.floor(math.log10(a))))
     return f"{v:.{dec}f}"

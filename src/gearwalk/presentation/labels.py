@@ -22,6 +22,8 @@ SYMBOLS = {
     "J_fit": "J (fitted targets)", "J_A": "J (group A)", "J": "J",
 }
 
+_LONGEST_FIRST = sorted(SYMBOLS, key=len, reverse=True)  # "A_lambda_hf" before "A_lambda"
+
 # whole names that read better in other words
 WORDS = {
     "wall_s": "wall time [s]", "cpu_s": "CPU time [s]", "max_rss_MB": "peak memory [MB]",
@@ -80,7 +82,7 @@ def header(column) -> str:
     if name in WORDS:
         return WORDS[name]
     unit = csv_units([name]).get(name)
-    for sym in sorted(SYMBOLS, key=len, reverse=True):
+    for sym in _LONGEST_FIRST:
         if name == sym:
             return SYMBOLS[sym] + _unit_suffix(unit)
         if name.startswith(sym + "_"):

@@ -12,6 +12,8 @@ from pathlib import Path
 
 import pandas as pd
 
+from ..core.formatting import power_of_ten
+
 __all__ = ["PACKAGES", "provenance", "elapsed", "config_differences", "git_revision"]
 
 PACKAGES = ("gearwalk", "numpy", "scipy", "pandas", "pyarrow", "numba", "pymoo", "SALib",
@@ -89,14 +91,9 @@ NOT_SETTINGS = ("results_dir",)
 
 def _show(v) -> str:
     """A config value as the banner shows it: as Python writes it, but a number Python would
-    write with an exponent readable (1.0×10⁻⁶, not 1e-06)."""
+    write with an exponent readable (1×10⁻⁶, not 1e-06)."""
     if isinstance(v, float) and "e" in repr(v):
-        m, e = f"{v:.6g}".replace("e+", "e").split("e") if "e" in f"{v:.6g}" else (repr(v), "")
-        if not e:
-            return m
-        sup = str.maketrans("-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u2074\u2075"
-                                           "\u2076\u2077\u2078\u2079")
-        return f"{m}\u00d710{str(int(e)).translate(sup)}"
+        return power_of_ten(f"{v:.6g}")
     return repr(v)
 
 

@@ -13,14 +13,13 @@ runs' criteria side by side with the change in percent and plots them.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import pandas as pd
 
 from ..definitions.criteria import CRITERIA, CRITERIA_UNITS
-from ..io import ResultFileError, read_json, read_parquet
+from ..io import ResultFileError, read_csv, read_json, read_parquet
 
 __all__ = ["STAGES", "Study", "load_study", "Comparison", "compare"]
 
@@ -120,11 +119,7 @@ def read_result(path) -> pd.DataFrame | dict:
     if path.suffix == ".json":
         return read_json(path)
     if path.suffix == ".csv":
-        df = pd.read_csv(path)
-        side = path.with_suffix(".units.json")
-        units = json.loads(side.read_text()) if side.is_file() else {}
-        df.attrs["gearwalk"] = {"units": units, "file": path.name}
-        return df
+        return read_csv(path)
     raise ResultFileError(f"{path}: not a result file; allowed: .parquet, .csv, .json")
 
 
